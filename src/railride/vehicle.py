@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+import typing
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -75,19 +76,81 @@ class CarbodyShell:
     bending_thickness_end: float = _pos("m")
 
 
+REGION_NAMES = ("floor", "side", "roof", "end")
+ATTACHMENTS = ("floor", "roof")
+
+
+@dataclass(frozen=True)
+class DistributedMass:
+    """Non-structural mass spread over a shell region (interior, lining, glazing, cables).
+
+    The mass goes to the region's nodes in proportion to their tributary area between
+    ``x_min`` and ``x_max`` (the whole length if they span it). Its height is the region's:
+    interior items whose own centre of gravity lies well above the floor belong in
+    :class:`EquipmentItem` instead.
+    """
+
+    name: str = field(metadata={"check": "name"})
+    mass: float = _pos("kg")
+    region: str = field(metadata={"choices": REGION_NAMES})
+    x_min: float = field(metadata={"unit": "m"})
+    x_max: float = field(metadata={"unit": "m"})
+
+
+@dataclass(frozen=True)
+class EquipmentItem:
+    """A piece of equipment of the car body: a box of mass at its real place.
+
+    ``attachment`` is the shell surface it hangs from (underfloor boxes hang from the
+    floor, air-conditioning units sit on the roof); it is attached to the surface nodes
+    under its footprint (``length`` x ``width`` around ``x, y``). ``mount_frequency = 0``
+    attaches it rigidly (its motion follows the footprint as a rigid body); a positive value
+    mounts it resiliently with a vertical mount frequency [Hz] (isotropic mounts at the
+    footprint corners) and a mount damping ratio, which adds its own modes to the FE body.
+    """
+
+    name: str = field(metadata={"check": "name"})
+    mass: float = _pos("kg")
+    x: float = field(metadata={"unit": "m"})
+    y: float = field(metadata={"unit": "m"})
+    z: float = _pos("m")
+    length: float = _pos("m")
+    width: float = _pos("m")
+    height: float = _pos("m")
+    attachment: str = field(metadata={"choices": ATTACHMENTS})
+    mount_frequency: float = _nonneg("Hz")
+    mount_damping: float = field(metadata={**_FRAC, "unit": "-"})
+
+
+@dataclass(frozen=True)
+class Payload:
+    """Passenger payload spread over the floor; ``included`` selects laden (true) or tare."""
+
+    mass: float = _nonneg("kg")
+    included: bool = field(metadata={"unit": "-"})
+
+
 @dataclass(frozen=True)
 class Carbody:
-    """Car body: rigid properties, length and first bending mode."""
+    """Car body: length, bending data of the beam model, shell and mass build-up.
 
-    mass: float = _pos("kg")
-    inertia_xx: float = _pos("kg m^2")
-    inertia_yy: float = _pos("kg m^2")
-    inertia_zz: float = _pos("kg m^2")
+    Mass, centre of gravity and inertias follow from the build-up (shell + ``distributed`` +
+    ``equipment`` + ``payload``, see :mod:`railride.carbody_fe.buildup`). ``mass`` and
+    ``inertia_*`` are optional checks: where given, a build-up that misses them by more
+    than 2 % is an error. ``first_bending_frequency`` feeds only the Euler-beam model.
+    """
+
     length: float = _pos("m")
-    cog_height: float = _pos("m")
     first_bending_frequency: float = _pos("Hz")
     first_bending_damping: float = field(metadata={**_FRAC, "unit": "-"})
     shell: CarbodyShell
+    distributed: tuple[DistributedMass, ...]
+    equipment: tuple[EquipmentItem, ...]
+    payload: Payload
+    mass: float | None = field(default=None, metadata={**_POS, "unit": "kg"})
+    inertia_xx: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
+    inertia_yy: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
+    inertia_zz: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
 
 
 @dataclass(frozen=True)
@@ -154,7 +217,6 @@ class Secondary:
     lateral_damper_coefficient: float = _nonneg("N s/m")
     anti_roll_bar_stiffness: float = _nonneg("N m/rad")
     traction_link_bushing_stiffness: float = _pos("N/m")
-    traction_rod_bushing_stiffness: float = _pos("N/m")
 
 
 @dataclass(frozen=True)
@@ -184,10 +246,21 @@ class Vehicle:
     source: str = field(default="", compare=False)
 
     @property
+    def carbody_mass(self) -> float:
+        """Car-body mass from its build-up [kg] (:mod:`railride.carbody_fe.buildup`)."""
+        from .carbody_fe.buildup import carbody_mass_properties
+
+        return carbody_mass_properties(self).mass
+
+    def vertical_damping(self, scheme: str = "passive") -> "StageDamping":
+        """Vertical damping coefficients of each element for ``scheme`` (see StageDamping)."""
+        return StageDamping.of(self, scheme)
+
+    @property
     def total_mass(self) -> float:
         """Mass of the whole vehicle [kg]."""
         return (
-            self.carbody.mass
+            self.carbody_mass
             + 2 * self.bogie.mass
             + 4 * self.wheelset.mass
             + 8 * self.axlebox.mass
@@ -204,6 +277,49 @@ class Vehicle:
         d = dataclasses.asdict(self)
         d.pop("source", None)
         return d
+
+
+@dataclass(frozen=True)
+class StageDamping:
+    """Vertical damping of each suspension element [N s/m], one definition for both models.
+
+    Passive: the file's dampers and the air springs' own damping. Where a mechatronic
+    stage replaces the dampers, the stage keeps only the residual damping of the
+    ``[mechatronic]`` table (seed Section 4: 10 kN s/m per bogie, which is the air springs'
+    own damping, and 1 kN s/m per wheelset), split equally over the elements: in the
+    secondary stage all of it on the air springs, the vertical dampers removed; in the
+    primary stage all of it on the (removed) dampers' places. The 9-DOF model sums these
+    per bogie / wheelset, the 3-D model applies them per element.
+    """
+
+    secondary_damper: float
+    air_spring: float
+    primary_damper: float
+
+    @classmethod
+    def of(cls, vehicle: "Vehicle", scheme: str = "passive") -> "StageDamping":
+        """Coefficients for ``scheme`` (``passive`` or a name ending in the stage)."""
+        sec, pri, mech = vehicle.secondary, vehicle.primary, vehicle.mechatronic
+        out = cls(sec.vertical_damper_coefficient, sec.air_spring_damping_z,
+                  pri.damper_coefficient)
+        if scheme.endswith("secondary"):
+            out = dataclasses.replace(out, secondary_damper=0.0,
+                                      air_spring=0.5 * mech.residual_damping_secondary)
+        elif scheme.endswith("primary"):
+            out = dataclasses.replace(out, primary_damper=0.5 * mech.residual_damping_primary)
+        elif scheme != "passive":
+            raise InputError(f"unknown scheme {scheme!r}")
+        return out
+
+    @property
+    def per_bogie(self) -> float:
+        """Secondary vertical damping per bogie (two dampers, two air springs) [N s/m]."""
+        return 2.0 * (self.secondary_damper + self.air_spring)
+
+    @property
+    def per_wheelset(self) -> float:
+        """Primary vertical damping per wheelset (two axle-box dampers) [N s/m]."""
+        return 2.0 * self.primary_damper
 
 
 SUPPORTED_SCHEMA = 1
@@ -275,10 +391,34 @@ def vehicle_from_dict(data: dict[str, Any], where: str = "<dict>") -> Vehicle:
     parts = {key: _parse_table(cls, data[key], where, key) for key, cls in _TABLES.items()}
     vehicle = Vehicle(schema=schema, name=name, source=where, **parts)
     _check_geometry(vehicle, where)
+    _check_build_up(vehicle, where)
     return vehicle
 
 
-def _check_keys(table: Any, expected: set[str], where: str, prefix: str) -> None:
+BUILD_UP_TOLERANCE = 0.02
+"""Largest relative miss of a stated car-body mass or inertia by the build-up [-]."""
+
+
+def _check_build_up(vehicle: Vehicle, where: str) -> None:
+    """Stated car-body mass/inertias against the build-up (within 2 %)."""
+    from .carbody_fe.buildup import carbody_mass_properties
+
+    props = carbody_mass_properties(vehicle)
+    cb = vehicle.carbody
+    built = {"mass": props.mass, "inertia_xx": props.inertia[0, 0],
+             "inertia_yy": props.inertia[1, 1], "inertia_zz": props.inertia[2, 2]}
+    for key, value in built.items():
+        stated = getattr(cb, key)
+        if stated is not None and abs(value / stated - 1.0) > BUILD_UP_TOLERANCE:
+            raise InputError(
+                f"{where}: carbody.{key} = {stated:.6g} but the car-body build-up (shell, "
+                f"distributed masses, equipment, payload) gives {value:.6g} "
+                f"({100 * (value / stated - 1):+.1f} %, more than "
+                f"{100 * BUILD_UP_TOLERANCE:g} %): fix the build-up or remove the key")
+
+
+def _check_keys(table: Any, expected: set[str], where: str, prefix: str,
+                optional: set[str] = frozenset()) -> None:
     label = f"table '{prefix}'" if prefix else "top level"
     if not isinstance(table, dict):
         raise InputError(f"{where}: '{prefix}' must be a table")
@@ -287,7 +427,7 @@ def _check_keys(table: Any, expected: set[str], where: str, prefix: str) -> None
         key = f"{prefix}.{unknown[0]}" if prefix else unknown[0]
         raise InputError(f"{where}: unknown key '{key}' in {label}; expected one of: "
                          + ", ".join(sorted(expected)))
-    missing = sorted(expected - set(table))
+    missing = sorted(expected - set(table) - set(optional))
     if missing:
         key = f"{prefix}.{missing[0]}" if prefix else missing[0]
         raise InputError(f"{where}: missing key '{key}'")
@@ -296,17 +436,53 @@ def _check_keys(table: Any, expected: set[str], where: str, prefix: str) -> None
 def _parse_table(cls: type, table: Any, where: str, prefix: str) -> Any:
     hints = get_type_hints(cls)
     fields = dataclasses.fields(cls)
-    _check_keys(table, {f.name for f in fields}, where, prefix)
+    optional = {f.name for f in fields if f.default is None}
+    _check_keys(table, {f.name for f in fields}, where, prefix, optional)
     values: dict[str, Any] = {}
     for f in fields:
         key = f"{prefix}.{f.name}"
+        if f.name not in table:
+            continue  # an optional key left out
         value = table[f.name]
         kind = hints[f.name]
+        if f.name in optional:
+            kind = next(a for a in typing.get_args(kind) if a is not type(None))
         if dataclasses.is_dataclass(kind):
             values[f.name] = _parse_table(kind, value, where, key)
-            continue
-        values[f.name] = _parse_number(value, kind, f.metadata, where, key)
+        elif typing.get_origin(kind) is tuple:
+            values[f.name] = _parse_array(typing.get_args(kind)[0], value, where, key)
+        elif kind is str:
+            values[f.name] = _parse_string(value, f.metadata, where, key)
+        elif kind is bool:
+            if not isinstance(value, bool):
+                raise InputError(f"{where}: key '{key}' = {value!r}, expected true or false")
+            values[f.name] = value
+        else:
+            values[f.name] = _parse_number(value, kind, f.metadata, where, key)
     return cls(**values)
+
+
+def _parse_array(item_cls: type, value: Any, where: str, key: str) -> tuple[Any, ...]:
+    """An array of tables (``[[key]]`` in TOML), each parsed as ``item_cls``."""
+    if not isinstance(value, list):
+        raise InputError(f"{where}: '{key}' must be an array of tables ([[{key}]])")
+    items = tuple(_parse_table(item_cls, t, where, f"{key}[{i}]") for i, t in enumerate(value))
+    names = [getattr(it, "name", None) for it in items]
+    for i, n in enumerate(names):
+        if n is not None and n in names[:i]:
+            raise InputError(f"{where}: '{key}[{i}].name' = {n!r} is used twice")
+    return items
+
+
+def _parse_string(value: Any, meta: Any, where: str, key: str) -> str:
+    choices = meta.get("choices")
+    if not isinstance(value, str) or not value.strip():
+        expected = f"one of {', '.join(choices)}" if choices else "a non-empty string"
+        raise InputError(f"{where}: key '{key}' = {value!r}, expected {expected}")
+    if choices and value not in choices:
+        raise InputError(f"{where}: key '{key}' = {value!r}, expected one of "
+                         + ", ".join(choices))
+    return value
 
 
 def _parse_number(value: Any, kind: type, meta: Any, where: str, key: str) -> float | int:
@@ -356,10 +532,21 @@ def _check_geometry(v: Vehicle, where: str) -> None:
     need(ws.wheel_radius < bg.cog_height + 0.5,
          f"wheelset.wheel_radius = {ws.wheel_radius} m is implausibly large for "
          f"bogie.cog_height = {bg.cog_height} m")
-    need(cb.shell.floor_height_above_rail < cb.cog_height < cb.shell.floor_height_above_rail
-         + cb.shell.height,
-         f"carbody.cog_height = {cb.cog_height} m must lie between the floor "
-         f"(carbody.shell.floor_height_above_rail) and the roof")
+    half_length, zf = cb.length / 2, cb.shell.floor_height_above_rail
+    for i, d in enumerate(cb.distributed):
+        need(-half_length <= d.x_min < d.x_max <= half_length,
+             f"carbody.distributed[{i}] ({d.name}): need -length/2 <= x_min < x_max <= "
+             f"length/2, got x_min = {d.x_min} m, x_max = {d.x_max} m")
+    for i, e in enumerate(cb.equipment):
+        need(abs(e.x) + e.length / 2 <= half_length + 1e-9
+             and abs(e.y) + e.width / 2 <= half_width + 1e-9,
+             f"carbody.equipment[{i}] ({e.name}): its footprint must lie within the car body")
+        if e.attachment == "floor":
+            need(e.z < zf + cb.shell.height,
+                 f"carbody.equipment[{i}] ({e.name}): z = {e.z} m must lie below the roof")
+        else:
+            need(e.z > zf, f"carbody.equipment[{i}] ({e.name}): z = {e.z} m must lie above "
+                 "the floor for a roof attachment")
     n_win = cb.shell.window_count_per_side
     need(n_win * cb.shell.window_width < 0.8 * cb.length,
          "carbody.shell.window_count_per_side * window_width must be less than 80 % of "

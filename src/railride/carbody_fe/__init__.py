@@ -2,7 +2,7 @@
 
 Flat triangular shells (Allman membrane with drilling rotations + DKT plate, 6 DOF/node),
 sparse assembly, free-free modes by shift-invert Lanczos with rigid-mode separation and mode
-labels, the parametric car body of the vehicle file with non-structural mass, user surface
+labels, the parametric car body of the vehicle file built up from its parts, user surface
 meshes, a cached :class:`ModalBasis` and an Exudyn FFRF body built from it. SI units.
 
 Typical use::
@@ -10,8 +10,8 @@ Typical use::
     from railride.vehicle import load_vehicle
     from railride.carbody_fe import build_carbody, free_free_modes, modal_basis
 
-    body = build_carbody(load_vehicle())          # ShellModel + mass report + interfaces
-    res = free_free_modes(body.model, n_modes=30)  # frequencies, shapes, labels
+    body = build_carbody(load_vehicle())          # shell + parts + interfaces
+    res = body.modes(n_modes=30)                   # frequencies, shapes, labels
     basis = modal_basis(load_vehicle())            # cached; feed to add_ffrf_body(mbs, basis)
 """
 
@@ -21,7 +21,7 @@ from .carbody import DEFAULT_MESH_SIZE, CarbodyModel, build_carbody
 from .classify import classify_modes
 from .export import export_mode_shapes, modes_summary
 from .geometry import CarbodyGeometry, carbody_mesh, carbody_quads
-from .massdist import MassReport, MassTargets, distribute_nonstructural_mass
+from .buildup import CarbodyMassProperties, EquippedShell, carbody_mass_properties
 from .modal import ModalResult, free_free_modes, solve_lowest
 from .usermesh import load_surface_mesh
 
@@ -38,7 +38,7 @@ __all__ = [
     "ShellModel", "assemble_mass", "assemble_stiffness", "rigid_body_vectors",
     "ModalBasis", "modal_basis", "DEFAULT_MESH_SIZE", "CarbodyModel", "build_carbody",
     "classify_modes", "export_mode_shapes", "modes_summary", "CarbodyGeometry",
-    "carbody_mesh", "carbody_quads", "MassReport", "MassTargets",
-    "distribute_nonstructural_mass", "ModalResult", "free_free_modes", "solve_lowest",
+    "carbody_mesh", "carbody_quads", "CarbodyMassProperties", "EquippedShell",
+    "carbody_mass_properties", "ModalResult", "free_free_modes", "solve_lowest",
     "load_surface_mesh", "add_ffrf_body",
 ]

@@ -20,12 +20,17 @@ from pathlib import Path
 import numpy as np
 
 from .assembly import DOF_PER_NODE
+from .buildup import modal_damping
 from .carbody import DEFAULT_MESH_SIZE, CarbodyModel, build_carbody
-from .modal import ModalResult, free_free_modes
+from .modal import ModalResult
+
+MOUNT_MODE_SHARE = 0.5
+"""A mode with at least this share of its kinetic energy in one resiliently mounted item is
+labelled as that item's mount mode [-]."""
 
 __all__ = ["ModalBasis", "modal_basis", "basis_from_modes", "default_cache_dir", "cache_key"]
 
-ALGORITHM_VERSION = "carbody_fe-1"  # bump when results of the same inputs change
+ALGORITHM_VERSION = "carbody_fe-2"  # bump when results of the same inputs change
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,9 +146,8 @@ def cache_key(vehicle: object, mesh_size: float, n_modes: int) -> str:
 
 
 def damping_ratios(frequencies: np.ndarray, labels: tuple[str, ...], zeta1: float) -> np.ndarray:
-    """Stiffness-proportional modal damping anchored at the first vertical bending mode.
-
-    Seed Eq. 4: ``zeta_i = mu I omega_i / (2 E I)``, i.e. ``zeta_i = zeta_1 f_i / f_1``.
+    """Structural damping ratio proportional to frequency, anchored at the first vertical
+    bending mode (seed Eq. 4: ``zeta_i = mu I omega_i / (2 E I)``, i.e. ``zeta_1 f_i / f_1``).
     """
     try:
         f1 = frequencies[labels.index("1st vertical bending")]
@@ -152,22 +156,41 @@ def damping_ratios(frequencies: np.ndarray, labels: tuple[str, ...], zeta1: floa
     return zeta1 * frequencies / f1
 
 
+def mount_mode_labels(body: CarbodyModel, res: ModalResult) -> tuple[str, ...]:
+    """Mode labels, with modes dominated by one mounted item named after it."""
+    labels = list(res.labels)
+    mass = body.model.nodal_mass()
+    trans = res.translations()
+    energy = mass[:, None] * np.einsum("nim,nim->nm", trans, trans)
+    total = energy.sum(axis=0)
+    for att in body.equipped.attachments:
+        if att.rigid:
+            continue
+        share = energy[att.node] / total
+        for k in np.flatnonzero(share >= MOUNT_MODE_SHARE):
+            labels[k] = f"{att.item.name} on its mounts"
+    return tuple(labels)
+
+
 def basis_from_modes(body: CarbodyModel, res: ModalResult, zeta1: float, key: str = "",
                      n_modes: int | None = None) -> ModalBasis:
-    """Build a :class:`ModalBasis` from a computed :class:`ModalResult`."""
+    """Build a :class:`ModalBasis` from the computed modes of ``body``.
+
+    Damping: the structure's share of each mode's strain energy gets the ratio of
+    :func:`damping_ratios`, each mount's share its own (:func:`buildup.modal_damping`).
+    """
     n = res.frequencies.shape[0] if n_modes is None else n_modes
     shapes = res.shapes[:, :n]
-    from .assembly import assemble_mass, assemble_stiffness
-
-    k, m = assemble_stiffness(body.model), assemble_mass(body.model)
+    k, m = body.matrices()
     modal_mass = np.einsum("ij,ij->j", shapes, m @ shapes)
     modal_stiffness = np.einsum("ij,ij->j", shapes, k @ shapes)
     trans = shapes.reshape(-1, DOF_PER_NODE, n)[:, :3, :]
     freqs = res.frequencies[:n]
-    labels = res.labels[:n]
+    labels = mount_mode_labels(body, res)[:n]
+    structural = damping_ratios(freqs, tuple(res.labels[:n]), zeta1)
+    zeta = modal_damping(body.equipped, shapes, modal_stiffness / modal_mass, structural)
     return ModalBasis(body.model.nodes, body.model.triangles, body.model.nodal_mass(), trans,
-                      modal_mass, modal_stiffness, freqs, damping_ratios(freqs, labels, zeta1),
-                      labels, body.interfaces, key)
+                      modal_mass, modal_stiffness, freqs, zeta, labels, body.interfaces, key)
 
 
 def modal_basis(vehicle: object, n_modes: int = 30, mesh_size: float = DEFAULT_MESH_SIZE,
@@ -195,7 +218,7 @@ def modal_basis(vehicle: object, n_modes: int = 30, mesh_size: float = DEFAULT_M
         except (OSError, ValueError, KeyError):
             pass  # unreadable cache entry: recompute and overwrite
     body = build_carbody(vehicle, mesh_size)
-    res = free_free_modes(body.model, n_modes=n_modes)
+    res = body.modes(n_modes=n_modes)
     zeta1 = vehicle.carbody.first_bending_damping  # type: ignore[attr-defined]
     basis = basis_from_modes(body, res, zeta1, key)
     if use_cache:

@@ -1,4 +1,9 @@
-"""The built-in car body: vehicle file -> meshed shell with non-structural mass -> interfaces.
+"""The built-in car body: vehicle file -> meshed shell + its parts -> interfaces.
+
+The structure is the parametric shell (:mod:`railride.carbody_fe.geometry`); the distributed
+masses, equipment and payload of the vehicle file are added by
+:mod:`railride.carbody_fe.buildup`, so mass, centre of gravity and inertias follow from the
+parts.
 
 Interface node sets (node indices of the shell model):
 
@@ -17,22 +22,47 @@ import numpy as np
 
 from .assembly import ShellModel
 from .geometry import CarbodyGeometry, carbody_mesh
-from .massdist import MassReport, MassTargets, distribute_nonstructural_mass
+from .buildup import CarbodyMassProperties, EquippedShell, equip_shell
+from .modal import ModalResult, free_free_modes
 
-__all__ = ["CarbodyModel", "build_carbody", "nearest_node", "nodes_within"]
+__all__ = ["CarbodyModel", "build_carbody", "build_carbody_from_parts", "nearest_node",
+           "nodes_within"]
 
 DEFAULT_MESH_SIZE = 0.2  # m; first vertical bending within 1.2 % of the h = 0.1 m mesh
 
 
 @dataclass(frozen=True, eq=False)
 class CarbodyModel:
-    """Shell model of the car body with its mass report and interface node sets."""
+    """Shell model of the car body with its parts and interface node sets.
 
-    model: ShellModel
+    ``model`` holds the shell nodes followed by one node per equipment item
+    (:class:`~railride.carbody_fe.buildup.EquippedShell`); use :meth:`modes` for its
+    free-free modes (rigid items are eliminated, mount springs included).
+    """
+
+    equipped: EquippedShell
     geometry: CarbodyGeometry
-    mass_report: MassReport
     interfaces: tuple[tuple[str, tuple[int, ...]], ...]
     mesh_size: float
+
+    @property
+    def model(self) -> ShellModel:
+        """The shell with the equipment nodes and all non-structural masses."""
+        return self.equipped.model
+
+    @property
+    def mass_properties(self) -> CarbodyMassProperties:
+        """Mass, centre of gravity, inertias and the build-up table."""
+        return self.equipped.mass_properties()
+
+    def matrices(self, lumped: bool = False):
+        """Full stiffness and mass matrices (all nodes), see ``EquippedShell.matrices``."""
+        return self.equipped.matrices(lumped=lumped)
+
+    def modes(self, n_modes: int = 30, lumped: bool = False) -> ModalResult:
+        """Free-free modes of the equipped body (shapes over all nodes)."""
+        return free_free_modes(self.model, n_modes=n_modes, lumped=lumped,
+                               matrices=self.matrices(lumped), reduction=self.equipped.reduction())
 
     def interface(self, name: str) -> tuple[int, ...]:
         """Node indices of the interface set ``name``."""
@@ -62,33 +92,40 @@ def nodes_within(nodes: np.ndarray, point: np.ndarray, radius: float,
 
 def build_carbody(vehicle: object, mesh_size: float = DEFAULT_MESH_SIZE,
                   interface_radius: float = 0.25) -> CarbodyModel:
-    """Mesh the vehicle's car body and distribute its non-structural mass.
+    """Mesh the vehicle's car body and add its parts.
 
     Parameters
     ----------
     vehicle : railride.vehicle.Vehicle
-        Vehicle description (``carbody``, ``carbody.shell``, ``bogie.semi_base``,
+        Vehicle description (``carbody``, ``bogie.semi_base``,
         ``secondary.air_spring_semi_spacing`` are used).
     mesh_size : float
         Target element size, m.
     interface_radius : float
         Radius of the secondary-suspension node patches, m.
     """
-    geom = CarbodyGeometry.from_vehicle(vehicle)
+    return build_carbody_from_parts(
+        vehicle.carbody, vehicle.bogie.semi_base,  # type: ignore[attr-defined]
+        vehicle.secondary.air_spring_semi_spacing, mesh_size,  # type: ignore[attr-defined]
+        interface_radius)
+
+
+def build_carbody_from_parts(carbody: object, semi_base: float, air_spring_semi_spacing: float,
+                             mesh_size: float = DEFAULT_MESH_SIZE,
+                             interface_radius: float = 0.25) -> CarbodyModel:
+    """:func:`build_carbody` from the car-body table and the two suspension positions [m]."""
+    geom = CarbodyGeometry.from_parts(carbody, semi_base, air_spring_semi_spacing)
     shell = carbody_mesh(geom, mesh_size)
-    cb = vehicle.carbody  # type: ignore[attr-defined]
-    targets = MassTargets(cb.mass, (0.0, 0.0, cb.cog_height), cb.inertia_xx, cb.inertia_yy,
-                          cb.inertia_zz)
-    model, report = distribute_nonstructural_mass(shell, targets)
-    lt = vehicle.bogie.semi_base  # type: ignore[attr-defined]
-    ys = vehicle.secondary.air_spring_semi_spacing  # type: ignore[attr-defined]
+    equipped = equip_shell(shell, carbody, geom.floor_z, geom.roof_z)
+    nodes = equipped.model.nodes
     zf = geom.floor_z
-    floor = np.flatnonzero(np.abs(model.nodes[:, 2] - zf) < 1e-6)
+    floor = np.flatnonzero(np.abs(nodes[:equipped.n_shell_nodes, 2] - zf) < 1e-6)
     sets: list[tuple[str, tuple[int, ...]]] = []
-    for xname, x in (("front", lt), ("rear", -lt)):
-        for yname, y in (("left", ys), ("right", -ys)):
+    for xname, x in (("front", semi_base), ("rear", -semi_base)):
+        for yname, y in (("left", air_spring_semi_spacing), ("right", -air_spring_semi_spacing)):
             sets.append((f"secondary_{xname}_{yname}",
-                         nodes_within(model.nodes, (x, y, zf), interface_radius, floor)))
-    for name, x in (("sensor_front", lt), ("sensor_centre", 0.0), ("sensor_rear", -lt)):
-        sets.append((name, (nearest_node(model.nodes, (x, 0.0, zf), floor),)))
-    return CarbodyModel(model, geom, report, tuple(sets), mesh_size)
+                         nodes_within(nodes, (x, y, zf), interface_radius, floor)))
+    for name, x in (("sensor_front", semi_base), ("sensor_centre", 0.0),
+                    ("sensor_rear", -semi_base)):
+        sets.append((name, (nearest_node(nodes, (x, 0.0, zf), floor),)))
+    return CarbodyModel(equipped, geom, tuple(sets), mesh_size)

@@ -64,12 +64,15 @@ class CarbodyGeometry:
     @classmethod
     def from_vehicle(cls, vehicle: object) -> "CarbodyGeometry":
         """Geometry of ``vehicle.carbody`` (a :class:`railride.vehicle.Vehicle`)."""
-        cb = vehicle.carbody  # type: ignore[attr-defined]
-        s = cb.shell
+        return cls.from_parts(vehicle.carbody, vehicle.bogie.semi_base,  # type: ignore
+                              vehicle.secondary.air_spring_semi_spacing)  # type: ignore
+
+    @classmethod
+    def from_parts(cls, cb: object, lt: float, ys: float) -> "CarbodyGeometry":
+        """Geometry of a car-body table with grid lines at x = 0, +-lt and y = 0, +-ys [m]."""
+        s = cb.shell  # type: ignore[attr-defined]
         zf = s.floor_height_above_rail
-        openings = _side_openings(cb.length, zf, s)
-        lt = vehicle.bogie.semi_base  # type: ignore[attr-defined]
-        ys = vehicle.secondary.air_spring_semi_spacing  # type: ignore[attr-defined]
+        openings = _side_openings(cb.length, zf, s)  # type: ignore[attr-defined]
         return cls(
             length=cb.length,
             width=s.width,

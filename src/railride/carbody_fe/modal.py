@@ -181,6 +181,7 @@ def free_free_modes(
     shift_hz: float = 1.0,
     drill_penalty: float = 1e-2,
     matrices: tuple[sp.spmatrix, sp.spmatrix] | None = None,
+    reduction: sp.spmatrix | None = None,
 ) -> ModalResult:
     """Free-free modes of a shell model.
 
@@ -197,15 +198,26 @@ def free_free_modes(
     drill_penalty : float
         Drilling stabilisation factor.
     matrices : (K, M), optional
-        Pre-assembled matrices (must belong to ``model``).
+        Pre-assembled matrices over all DOFs of ``model``.
+    reduction : sparse (6N, 6Nm), optional
+        ``u = R u_master`` for models whose last nodes are dependent (rigidly attached
+        equipment, :mod:`railride.carbody_fe.buildup`): the eigenproblem is solved on the
+        first ``Nm`` (master) nodes and the shapes are recovered over all nodes.
     """
     if n_modes < 1:
         raise ValueError("n_modes must be >= 1")
     k, m = matrices if matrices is not None else (
         assemble_stiffness(model, drill_penalty), assemble_mass(model, lumped))
     sigma = -(2.0 * np.pi * shift_hz) ** 2
+    master_nodes = model.nodes
+    if reduction is not None:
+        r = sp.csr_matrix(reduction)
+        k, m = (r.T @ k @ r).tocsr(), (r.T @ m @ r).tocsr()
+        master_nodes = model.nodes[: r.shape[1] // DOF_PER_NODE]
     w2, v = solve_lowest(k, m, n_modes + 6, sigma)
-    rw2, rigid, fw2, flex, mass, cog, inertia = separate_rigid(model.nodes, m, w2, v)
+    rw2, rigid, fw2, flex, mass, cog, inertia = separate_rigid(master_nodes, m, w2, v)
+    if reduction is not None:
+        rigid, flex = r @ rigid, r @ flex
     freqs = np.sqrt(np.maximum(fw2, 0.0)) / (2.0 * np.pi)
     trans = flex.reshape(-1, DOF_PER_NODE, flex.shape[1])[:, :3, :]
     labels, fractions = classify_modes(model.nodes, model.nodal_mass(), trans)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 import warnings
 
@@ -65,18 +66,27 @@ def _carbody_model(args: argparse.Namespace):
     h = DEFAULT_MESH_SIZE if args.mesh_size is None else positive_arg(
         args.mesh_size, "--mesh-size", "m")
     body = build_carbody(vehicle, h)
-    rep = body.mass_report
-    print(f"car body of {vehicle.name}: shell {rep.structural_mass:.0f} kg + non-structural "
-          f"{rep.mass - rep.structural_mass:.0f} kg = {rep.mass:.0f} kg, CoG z {rep.cog[2]:.3f} m")
-    print("  inertia about CoG [kg m^2]: " + ", ".join(
-        f"{n} {a:.4g} (file {t:.4g})" for n, a, t in zip(("Ixx", "Iyy", "Izz"), rep.inertia,
-                                                         rep.inertia_target)))
+    props = body.mass_properties
+    shell = props.parts[0].mass
+    j = props.inertia
+    print(f"car body of {vehicle.name}: shell {shell:.0f} kg + parts {props.mass - shell:.0f} kg "
+          f"= {props.mass:.0f} kg, CoG ({props.cog[0]:.3f}, {props.cog[1]:.3f}, "
+          f"{props.cog[2]:.3f}) m")
+    print(f"  inertia about CoG [kg m^2]: Ixx {j[0, 0]:.4g}, Iyy {j[1, 1]:.4g}, Izz {j[2, 2]:.4g}"
+          f" (pitch radius of gyration {props.radius_of_gyration_pitch:.2f} m)")
+    for part in props.parts:
+        print(f"  {part.mass:8.0f} kg  {part.name} [{part.kind}, {part.mounting}] at x "
+              f"{part.cog[0]:+.2f} m, z {part.cog[2]:.2f} m")
     params = {"vehicle": str(vehicle.source), "mesh_size_m": h,
-              "mass_report": {"structural_mass_kg": rep.structural_mass,
-                              "inertia_kgm2": list(rep.inertia),
-                              "inertia_target_kgm2": list(rep.inertia_target),
-                              "group_masses_kg": rep.group_masses}}
-    return body.model, params, "built-in car body"
+              "mass_properties": props.to_dict()}
+
+    def solve(n_modes: int, lumped: bool):
+        res = body.modes(n_modes=n_modes, lumped=lumped)
+        from ..carbody_fe.basis import mount_mode_labels
+
+        return dataclasses.replace(res, labels=mount_mode_labels(body, res))
+
+    return body.model, params, "built-in car body", solve
 
 
 def run(args: argparse.Namespace) -> int:
@@ -87,16 +97,19 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--n-modes = {args.n_modes}: expected 1 to 500")
     if args.mesh:
         model, params, what = _user_model(args)
+
+        def solve(n_modes: int, lumped: bool):
+            return free_free_modes(model, n_modes=n_modes, lumped=lumped)
     else:
         if any(v is not None for v in (args.thickness_m, args.youngs_pa, args.density_kgm3)):
             raise InputError("--thickness-m, --youngs-pa and --density-kgm3 need --mesh FILE")
-        model, params, what = _carbody_model(args)
+        model, params, what, solve = _carbody_model(args)
     if model.n_dofs < 6 * (args.n_modes + 8):
         raise InputError(f"{what}: {model.n_nodes} nodes are too few for {args.n_modes} modes")
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        res = free_free_modes(model, n_modes=args.n_modes, lumped=args.lumped)
+        res = solve(args.n_modes, args.lumped)
     for w in caught:
         print(f"railride: warning: {w.message}")
     elapsed = time.perf_counter() - t0

@@ -14,8 +14,9 @@ from ..errors import InputError
 from ..results import write_json_atomic
 from ..track import wheel_inputs
 from ..vehicle import load_vehicle
-from .common import (LEAD_IN_S, add_track_args, add_vehicle_args, build_track, positive_arg,
-                     print_comfort_table, speed_ms, track_metadata)
+from .common import (LEAD_IN_S, add_carbody_args, add_track_args, add_vehicle_args,
+                     build_track, carbody_choice, positive_arg, print_comfort_table, speed_ms,
+                     track_metadata)
 
 
 MIN_FS_HZ = 100.0
@@ -26,6 +27,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_vehicle_args(p)
     add_track_args(p, default_duration_s=100.0)
     p.add_argument("--fs-hz", type=float, default=1000.0, help="sample rate [Hz]")
+    add_carbody_args(p)
     p.add_argument("--json", metavar="OUT", help="write the results as JSON")
     p.add_argument("--plot", metavar="DIR", help="write PSD plots (PNG) into DIR")
     p.set_defaults(run=run)
@@ -44,13 +46,16 @@ def run(args: argparse.Namespace) -> int:
     t = np.arange(int(round(run_time * fs)) + 1) / fs
     inputs = wheel_inputs(track, v, t, vehicle.axle_x)
     meta = {"speed_kmh": args.speed_kmh, **track_metadata(args)}
+    carbody, fmax = carbody_choice(args)
     result = simulate_passive(vehicle, inputs.displacement, inputs.velocity, fs,
-                              lead_in_s=LEAD_IN_S, metadata=meta)
+                              lead_in_s=LEAD_IN_S, metadata=meta, carbody=carbody,
+                              fmax_hz=fmax)
     metrics = ride_metrics(result)
-    modes = eigenmodes(NineDofModel.from_parameters(parameters_from_vehicle(vehicle)))
+    params = parameters_from_vehicle(vehicle, "passive", carbody, fmax)
+    modes = eigenmodes(NineDofModel.from_parameters(params))
 
-    print(f"9-DOF passive run: {vehicle.name}, {args.speed_kmh:g} km/h, {duration:g} s, "
-          f"track {track.source}")
+    print(f"9-DOF passive run ({carbody} car body, {params.n_bending} flexible modes): "
+          f"{vehicle.name}, {args.speed_kmh:g} km/h, {duration:g} s, track {track.source}")
     print_comfort_table(metrics)
     print("eigenmodes:")
     for m in modes:
@@ -59,6 +64,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         out = {"speed_kmh": args.speed_kmh, **metrics,
                "eigen": [m.to_dict() for m in modes],
+               "carbody": carbody,
+               "carbody_modes": [m.to_dict() for m in params.modes],
                "parameters": result.metadata["parameters"],
                "parameter_units": PARAMETER_UNITS,
                "duration_s": duration, "fs_hz": fs,

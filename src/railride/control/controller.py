@@ -6,7 +6,8 @@ vector ``m[k]`` and returns the device commands ``u[k]`` to hold over the next i
     m[k] = [accelerations (sensor_names), vrel of each device (semi-active only)]
     r[k] = C xc[k] + Dy a[k]                      reference forces [N]
     u[k] = r[k]                                   full-active
-         = semi_active(r[k], vrel[k])             semi-active (seed Eq. 9)
+         = semi_active(r[k], vrel[k])             semi-active (seed Eq. 9 target force)
+    c_dem[k] = semi_active.coefficient(r[k], vrel[k])   semi-active, valve mode [N s/m]
     xc[k+1] = A xc[k] + By a[k] + Bu u[k]
 
 with ``a[k]`` the accelerations. Measurement vector, in this order:
@@ -21,7 +22,16 @@ with ``a[k]`` the accelerations. Measurement vector, in this order:
 ``Bu`` lets an observer-based controller (LQG) see the command actually sent after the
 semi-active clipping; it is zero for H-infinity controllers. ``step`` is plain numpy on
 small arrays (about 10 us), cheap enough for a per-step callback. The device lag
-(:class:`railride.control.actuators.DiscreteLag`) is the plant's, not the controller's.
+(:class:`railride.control.actuators.DiscreteLag`, or the valve of
+:class:`railride.control.actuators.SemiActiveValve`) is the plant's, not the controller's.
+
+Semi-active modes (:attr:`railride.control.actuators.SemiActiveLaw.lag`): in
+``"force"`` mode the device is the force lag driven by ``u[k]``. In ``"valve"`` mode the
+device is a valve driven by the demanded coefficient ``c_dem[k]``
+(:attr:`Controller.demanded_coefficient`, held over the interval); its force is
+``c(t) vrel(t)``. The command ``u[k]`` is computed the same way in both modes and is
+what the observer's design model (lag on a force command) is fed, so the controller's
+own recursion is identical in both modes for the same measurements.
 """
 
 from __future__ import annotations
@@ -55,7 +65,8 @@ class ControllerMatrices:
     dt_s : sample interval [s]
     sensor_names : accelerations taken, in order (names of 9-DOF outputs)
     devices : device labels (``s1, s2`` or ``p1..p4``)
-    semi_active : clipping law of a semi-active scheme, ``None`` for full-active
+    semi_active : clipping law of a semi-active scheme (its ``mode`` says whether the valve
+        or the force lags), ``None`` for full-active
     info : design record (controller type, SF, gamma, residuals, order, ...)
     """
 
@@ -112,8 +123,18 @@ class Controller:
         self._na = len(m.sensor_names)
         self._nm = len(m.measurement_names)
         self._law = m.semi_active
+        self._valve = m.semi_active is not None and m.semi_active.is_valve
         self._use_bu = bool(np.any(self._Bu))
         self.state = np.zeros(m.order)
+        #: Demanded damping coefficients of the last sample [N s/m] (valve mode; ``d_min``
+        #: at rest and in the other modes).
+        self.demanded_coefficient = np.full(len(m.devices), m.semi_active.d_min
+                                            if m.semi_active is not None else 0.0)
+
+    @property
+    def semi_active(self) -> SemiActiveLaw | None:
+        """The semi-active law at the output (its ``mode`` says which device runs)."""
+        return self._law
 
     @property
     def dt_s(self) -> float:
@@ -127,9 +148,15 @@ class Controller:
     def reset(self) -> None:
         """Zero the controller state (vehicle at rest)."""
         self.state = np.zeros(self.matrices.order)
+        if self._law is not None:
+            self.demanded_coefficient[:] = self._law.d_min
 
     def step(self, measurements: np.ndarray) -> np.ndarray:
-        """One sample: measurements [m/s^2, m/s] -> device commands [N] (held one interval)."""
+        """One sample: measurements [m/s^2, m/s] -> device commands [N] (held one interval).
+
+        Semi-active schemes return the Eq. 9 target force; in valve mode the demanded
+        coefficients [N s/m] of the same sample are in :attr:`demanded_coefficient`.
+        """
         m = np.asarray(measurements, dtype=float)
         if m.shape != (self._nm,):
             raise InputError(f"controller measurement vector has shape {m.shape}; expected "
@@ -137,6 +164,8 @@ class Controller:
         a = m[:self._na]
         u = self._C @ self.state + self._Dy @ a
         if self._law is not None:
+            if self._valve:
+                self._law.coefficient(u, m[self._na:], out=self.demanded_coefficient)
             u = self._law(u, m[self._na:])
         x = self._A @ self.state + self._By @ a
         if self._use_bu:

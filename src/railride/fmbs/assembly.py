@@ -20,7 +20,7 @@ Elements (each a real connector at its real position, :mod:`railride.fmbs.geomet
     turns about the axle on a bearing (penalty ``RigidBodySpringDamper``, free about y).
     secondary: per bogie two air springs (Cartesian x/y/z + vertical damping, with preload),
     two vertical dampers, one lateral damper, an anti-roll bar (torsion about x between
-    bogie and body) and a longitudinal traction link (link and rod bushings in series).
+    bogie and body) and a longitudinal traction link (its bushing, Table A: 10 MN/m).
     contact: per wheel a ``RigidBodySpringDamper`` from the ground to the axle above the
     contact point (Hertz stiffness and damping, cone couplings, creep as damping at speed
     v, rail inputs as its offset) and a ``LinearSpringDamper`` carrying the constant static
@@ -44,7 +44,7 @@ from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBo
                                   ObjectConnectorRigidBodySpringDamper,
                                   ObjectConnectorSpringDamper, ObjectGround, ObjectRigidBody)
 
-from ..vehicle import Vehicle
+from ..vehicle import StageDamping, Vehicle
 from .carbody import Carbody
 from .contact import WheelRailContact
 from .geometry import SIDE_NAMES, SIDES, VehicleGeometry
@@ -64,11 +64,6 @@ with wheel spin) has no stiffness, only creep damping, so statics would be singu
 AXLEBOX_INERTIA_TRANSVERSE_FACTOR = 1.0
 """The vehicle file gives the axle-box inertia about the axle only; about x and z we take
 the same value times this factor [As]."""
-
-
-def series(k1: float, k2: float) -> float:
-    """Stiffness of two springs in series [N/m]."""
-    return k1 * k2 / (k1 + k2)
 
 
 @dataclass
@@ -218,7 +213,7 @@ def static_load_paths(vehicle: Vehicle, carbody_mass: float, carbody_cog_x: floa
 
 
 def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
-                  damper_scale: dict[str, float] | None = None) -> VehicleModel:
+                  damping: StageDamping | None = None) -> VehicleModel:
     """Add bogies, wheelsets, axle-boxes, suspension and contacts to ``mbs``.
 
     Parameters
@@ -229,9 +224,9 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
         Rigid or flexible car body (:mod:`railride.fmbs.carbody`).
     speed_ms : float
         Nominal forward speed v [m/s] (creep damping ~ 1/v).
-    damper_scale : dict, optional
-        Coefficient [N s/m] replacing the passive value of the ``"primary"`` or
-        ``"secondary"`` vertical dampers (e.g. the residual damping of a mechatronic scheme).
+    damping : StageDamping, optional
+        Vertical damping per element (air springs, secondary and primary dampers); default
+        the passive vehicle's (:meth:`railride.vehicle.Vehicle.vertical_damping`).
     """
     geo = VehicleGeometry.from_vehicle(vehicle)
     model = VehicleModel(vehicle=vehicle, geometry=geo, carbody=carbody, speed_ms=speed_ms)
@@ -241,8 +236,8 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
     loads = static_load_paths(vehicle, carbody.mass, float(carbody.cog[0]))
     prim, sec, ws, bg, ab = (vehicle.primary, vehicle.secondary, vehicle.wheelset,
                              vehicle.bogie, vehicle.axlebox)
-    c_primary = (damper_scale or {}).get("primary", prim.damper_coefficient)
-    c_secondary = (damper_scale or {}).get("secondary", sec.vertical_damper_coefficient)
+    damping = vehicle.vertical_damping() if damping is None else damping
+    c_primary, c_secondary = damping.primary_damper, damping.secondary_damper
 
     def spring_damper(name, m0, m1, p0, p1, k=0.0, d=0.0):
         axis = np.asarray(p1, float) - np.asarray(p0, float)
@@ -269,7 +264,7 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
                 markerNumbers=[_pos(mbs, body, ref, p), carbody.position_marker(top)],
                 stiffness=[sec.air_spring_stiffness_x, sec.air_spring_stiffness_y,
                            sec.air_spring_stiffness_z],
-                damping=[0.0, 0.0, sec.air_spring_damping_z],
+                damping=[0.0, 0.0, damping.air_spring],
                 offset=list(top - p + np.array([0.0, 0.0, f0 / sec.air_spring_stiffness_z])),
                 name=name))
             model.static_loads[name] = f0
@@ -287,8 +282,7 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
             damping=np.zeros((6, 6)), name=f"arb{b}"))
         p0, p1 = geo.traction_link_ends(j)
         spring_damper(f"tl{b}", _pos(mbs, body, ref, p0), carbody.position_marker(p1), p0, p1,
-                      k=series(sec.traction_link_bushing_stiffness,
-                               sec.traction_rod_bushing_stiffness))
+                      k=sec.traction_link_bushing_stiffness)
 
     # --- wheelsets, axle-boxes, primary suspension, contacts ---------------------------------
     i_box = ab.inertia_yy * AXLEBOX_INERTIA_TRANSVERSE_FACTOR

@@ -4,7 +4,8 @@ Both give the assembly the same few services (markers at element attachment poin
 acceleration sensors, gravity, mass and centre of gravity), so the rest of the vehicle does
 not know which one it has. ``RigidCarbody`` is an ``ObjectRigidBody`` with the vehicle file's
 mass and inertia; it is the benchmark's baseline and the model used until a ``ModalBasis``
-is given. ``FlexibleCarbody`` wraps the ``ObjectFFRFreducedOrder`` that
+is given. Both take mass, centre of gravity and inertias from the car body's build-up
+(:func:`railride.carbody_fe.buildup.carbody_mass_properties`). ``FlexibleCarbody`` wraps the ``ObjectFFRFreducedOrder`` that
 :mod:`railride.carbody_fe` builds (see :mod:`railride.fmbs.flexible`).
 """
 
@@ -47,19 +48,22 @@ class RigidCarbody:
     ----------
     mbs : exudyn MainSystem
     vehicle : Vehicle
-        Mass and principal inertias from ``vehicle.carbody``; the centre of gravity on the
-        centreline at ``carbody.cog_height``.
+        Mass, centre of gravity and inertia tensor from the car body's build-up.
     """
 
     def __init__(self, mbs, vehicle: Vehicle) -> None:
-        cb = vehicle.carbody
+        from ..carbody_fe.buildup import carbody_mass_properties
+
+        props = carbody_mass_properties(vehicle)
+        j = props.inertia
         self.mbs = mbs
-        self.mass = cb.mass
-        self.cog = np.array([0.0, 0.0, cb.cog_height])
+        self.mass = props.mass
+        self.cog = np.array(props.cog, dtype=float)
         self.n_flexible_modes = 0
         node = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(self.cog) + [0.0] * 3))
+        # Exudyn's inertia order: xx, yy, zz, yz, xz, xy
         self.body = mbs.AddObject(ObjectRigidBody(
-            mass=cb.mass, inertia=[cb.inertia_xx, cb.inertia_yy, cb.inertia_zz, 0, 0, 0],
+            mass=self.mass, inertia=[j[0, 0], j[1, 1], j[2, 2], j[1, 2], j[0, 2], j[0, 1]],
             nodeNumber=node, name="carbody"))
         self.node_numbers = (int(node),)
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..carbody_fe.buildup import carbody_mass_properties
 from ..vehicle import Vehicle
 
 SIDES = (1, -1)
@@ -80,7 +81,7 @@ class VehicleGeometry:
         cb, bg, ws = vehicle.carbody, vehicle.bogie, vehicle.wheelset
         lt = bg.semi_base
         return cls(
-            carbody_cog=np.array([0.0, 0.0, cb.cog_height]),
+            carbody_cog=np.array(carbody_mass_properties(vehicle).cog, dtype=float),
             bogie_cog=(np.array([lt, 0.0, bg.cog_height]), np.array([-lt, 0.0, bg.cog_height])),
             wheelset_centre=tuple(np.array([x, 0.0, ws.wheel_radius]) for x in vehicle.axle_x),
             floor_height=cb.shell.floor_height_above_rail,

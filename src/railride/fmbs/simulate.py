@@ -21,6 +21,8 @@ positive again. Releases are counted and reported in ``metadata["contact"]`` and
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 import time as _time
 import warnings
@@ -122,7 +124,8 @@ class FmbsVehicle:
         ``railride.carbody_fe`` modal basis (or ``True``: the vehicle's default basis)
         gives the FFRF flexible car body.
     actuators : ActuatorInput, optional
-        Controller-driven forces (replaces the chosen dampers by the residual damping).
+        Controller-driven forces (the stage keeps only the residual damping,
+        :meth:`railride.vehicle.Vehicle.vertical_damping`).
     settings : SolverSettings
     damper_coefficients : dict, optional
         Per-element coefficient [N s/m] replacing the passive one of the ``"primary"`` or
@@ -147,10 +150,14 @@ class FmbsVehicle:
 
             self.carbody = FlexibleCarbody(self.mbs, vehicle, None if flexible is True
                                            else flexible)
-        scale = dict(damper_coefficients or {})
-        if actuators is not None:
-            scale[actuators.scheme] = actuators.residual_damping(vehicle)
-        self.model: VehicleModel = build_vehicle(self.mbs, vehicle, self.carbody, v, scale)
+        # one definition of the residual damping for both models (Vehicle.vertical_damping)
+        damping = vehicle.vertical_damping("passive" if actuators is None else actuators.scheme)
+        over = damper_coefficients or {}
+        damping = dataclasses.replace(
+            damping, primary_damper=over.get("primary", damping.primary_damper),
+            secondary_damper=over.get("secondary", damping.secondary_damper))
+        self.damping = damping
+        self.model: VehicleModel = build_vehicle(self.mbs, vehicle, self.carbody, v, damping)
         self.sensors: SensorSet = add_sensors(self.mbs, self.model)
         self.mbs.Assemble()
         self.monitor = ContactMonitor(self.mbs, self.model)
@@ -331,7 +338,7 @@ class FmbsVehicle:
             "scheme": "passive" if self.actuators is None else self.actuators.scheme,
             "vehicle": self.vehicle.name,
             "vehicle_source": self.vehicle.source,
-            "vehicle_mass_kg": self.vehicle.total_mass - self.vehicle.carbody.mass
+            "vehicle_mass_kg": self.vehicle.total_mass - self.vehicle.carbody_mass
             + self.carbody.mass,
             "carbody": self.carbody.description(),
             "n_flexible_modes": self.carbody.n_flexible_modes,

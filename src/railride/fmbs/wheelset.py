@@ -33,7 +33,7 @@ def free_wheelset_run(vehicle: Vehicle, speed_ms: float, y0_m: float = 1.0e-3,
     t, y, yaw : time [s], lateral displacement [m] and yaw angle [rad] of the wheelset
     """
     ws = vehicle.wheelset
-    n0 = static_load_paths(vehicle, vehicle.carbody.mass, 0.0)["wheel"][0]
+    n0 = static_load_paths(vehicle, vehicle.carbody_mass, 0.0)["wheel"][0]
     con = WheelRailContact.at_load(n0, ws.wheel_radius, ws.contact_semi_distance,
                                    ws.equivalent_conicity)
     sc = exu.SystemContainer()

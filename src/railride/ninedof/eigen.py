@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import COORDINATE_LABELS, NineDofModel
+from .model import NineDofModel
 
 
 @dataclass(frozen=True)
@@ -30,10 +30,10 @@ class Mode:
         return {"f_hz": self.f_hz, "zeta": self.zeta, "label": self.label}
 
 
-def _label(shares: np.ndarray, phase: np.ndarray) -> tuple[str, float]:
+def _label(shares: np.ndarray, phase: np.ndarray, labels: tuple[str, ...]) -> tuple[str, float]:
     order = np.argsort(shares)[::-1]
     top, second = order[0], order[1]
-    label = COORDINATE_LABELS[top]
+    label = labels[top]
     # Bogie modes come in pairs: name the pair when both bogies move alike.
     pair = {2: 4, 4: 2, 3: 5, 5: 3}
     if top in pair and second == pair[top] and shares[second] > 0.3 * shares[top]:
@@ -57,7 +57,7 @@ def eigenmodes(model: NineDofModel) -> list[Mode]:
     for k in np.flatnonzero(lam.imag > 1e-9):
         phi = vec[:n, k]
         energy = np.diag(model.M) * np.abs(lam[k] * phi) ** 2
-        label, share = _label(energy / energy.sum(), np.angle(phi))
+        label, share = _label(energy / energy.sum(), np.angle(phi), model.coordinate_labels)
         modes.append(Mode(float(abs(lam[k]) / (2 * np.pi)), float(-lam[k].real / abs(lam[k])),
                           label, share))
     modes.sort(key=lambda m: m.f_hz)

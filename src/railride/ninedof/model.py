@@ -2,15 +2,21 @@
 
 Generalised coordinates ``q`` (in this order)::
 
-    Zc, theta_c, Zt1, theta_t1, Zt2, theta_t2, q1, q2, q3
+    Zc, theta_c, Zt1, theta_t1, Zt2, theta_t2, q1, ..., qn
+
+(n = 3 bending modes for the seed's Euler-beam car body; the FE-matched car body has one
+coordinate per FE mode, see :mod:`railride.ninedof.parameters`).
 
 Z are vertical displacements (up positive) [m]; theta are pitch angles [rad], positive
 nose up (the point at +x rises: Zc + Lt theta_c at the front bogie, as in seed Eq. 6-7);
-q_i are bending coordinates [m] with the unnormalised free-free beam shapes Y_i of Eq. 2,
-whose modal mass is Mc (the integral of Y_i^2 over the length is Lc). Bogie 1 is the front
+q_i are modal coordinates: for the beam the unnormalised free-free shapes Y_i of Eq. 2,
+whose modal mass is Mc (the integral of Y_i^2 over the length is Lc); for the FE body
+mass-normalised shapes (modal mass 1). Zc and theta_c are the rigid motion at the body
+centre (x = 0); a centre of gravity at ``xc`` adds the static moment ``Mc xc`` to the mass
+matrix. Bogie 1 is the front
 bogie (x = +Lt), wheelsets 1-4 from the front.
 
-The state is ``x = [q, dq/dt]`` (18 states). Inputs are the track (wheelset displacements
+The state is ``x = [q, dq/dt]`` (18 states for the beam). Inputs are the track (wheelset displacements
 z_w1..4 then velocities dz_w1..4, seed Eq. 13) followed by the control forces of the scheme
 (u_s1, u_s2 for secondary, u_p1..u_p4 for primary schemes; none for passive). A control
 force acts like the suspension force it adds to (seed Eq. 7): u_s pushes the car body up
@@ -27,13 +33,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .parameters import BETA_L, NineDofParameters
+from ..errors import InputError
 
-COORDINATES = ("Zc", "theta_c", "Zt1", "theta_t1", "Zt2", "theta_t2", "q1", "q2", "q3")
-COORDINATE_LABELS = (
-    "car-body bounce", "car-body pitch", "bogie 1 bounce", "bogie 1 pitch",
-    "bogie 2 bounce", "bogie 2 pitch", "bending 1", "bending 2", "bending 3",
-)
+from .parameters import NineDofParameters
+
+RIGID_COORDINATES = ("Zc", "theta_c", "Zt1", "theta_t1", "Zt2", "theta_t2")
+RIGID_LABELS = ("car-body bounce", "car-body pitch", "bogie 1 bounce", "bogie 1 pitch",
+                "bogie 2 bounce", "bogie 2 pitch")
+#: Coordinates of the seed's 9-DOF model (beam car body with three bending modes).
+COORDINATES = RIGID_COORDINATES + ("q1", "q2", "q3")
 TRACK_INPUTS = tuple(f"z_w{i}" for i in range(1, 5)) + tuple(f"dz_w{i}" for i in range(1, 5))
 CONTROL_INPUTS = {
     "secondary": ("u_s1", "u_s2"),
@@ -111,19 +119,26 @@ class NineDofModel:
     stroke_rows: np.ndarray = field(repr=False)
     stroke_track: np.ndarray = field(repr=False)
 
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """Names of the generalised coordinates."""
+        return RIGID_COORDINATES + tuple(f"q{i + 1}" for i in range(self.params.n_bending))
+
+    @property
+    def coordinate_labels(self) -> tuple[str, ...]:
+        """Descriptions of the generalised coordinates (mode labels for the car body)."""
+        return RIGID_LABELS + tuple(m.label for m in self.params.modes)
+
     @classmethod
     def from_parameters(cls, p: NineDofParameters, control_stage: str | None = None) -> "NineDofModel":
         """Assemble the model (seed Eqs. 3, 5, 7)."""
         if control_stage not in CONTROL_INPUTS:
-            raise ValueError(f"control_stage must be 'secondary', 'primary' or None, got {control_stage!r}")
-        n = len(COORDINATES)
+            raise InputError(f"control_stage must be 'secondary', 'primary' or None, got "
+                             f"{control_stage!r}")
         nb = p.n_bending
-        beta = BETA_L[:nb]
-        # Positions along the body from its rear end [m].
-        xi_front, xi_rear, xi_centre = p.Lc / 2 + p.Lt, p.Lc / 2 - p.Lt, p.Lc / 2
-        y_front = np.array([bending_shape(xi_front, b, p.Lc) for b in beta])
-        y_rear = np.array([bending_shape(xi_rear, b, p.Lc) for b in beta])
-        y_centre = np.array([bending_shape(xi_centre, b, p.Lc) for b in beta])
+        n = len(RIGID_COORDINATES) + nb
+        shape = np.array([m.shape for m in p.modes]).reshape(nb, 5).T  # (5 points, nb)
+        s_front, s_rear, y_front, y_centre, y_rear = shape
 
         def body_point(sign: float, shape: np.ndarray) -> np.ndarray:
             g = np.zeros(n)
@@ -136,8 +151,8 @@ class NineDofModel:
             return g
 
         # Strokes: secondary = bogie centre - body point; primary = wheel - bogie point.
-        g_sec = [bogie_point(0, 0.0) - body_point(+1, y_front),
-                 bogie_point(1, 0.0) - body_point(-1, y_rear)]
+        g_sec = [bogie_point(0, 0.0) - body_point(+1, s_front),
+                 bogie_point(1, 0.0) - body_point(-1, s_rear)]
         g_pri = [-bogie_point(b, s * p.Lw) for b in (0, 1) for s in (+1, -1)]
         G = np.array(g_sec + g_pri)                      # (6, 9) stroke rows
         k = np.array([p.Ks] * 2 + [p.Kp] * 4)
@@ -145,9 +160,11 @@ class NineDofModel:
         K = G.T @ (k[:, None] * G)
         C = G.T @ (c[:, None] * G)
         omega = 2 * np.pi * p.bending_frequencies_hz
-        K[6:, 6:] += np.diag(p.Mc * omega**2)
-        C[6:, 6:] += np.diag(2 * p.bending_damping * omega * p.Mc)
-        M = np.diag([p.Mc, p.Jc, p.Mt, p.Jt, p.Mt, p.Jt] + [p.Mc] * nb)
+        mm = np.array([m.modal_mass for m in p.modes])
+        K[6:, 6:] += np.diag(mm * omega**2)
+        C[6:, 6:] += np.diag(2 * p.bending_damping * omega * mm)
+        M = np.diag([p.Mc, p.Jc + p.Mc * p.xc ** 2, p.Mt, p.Jt, p.Mt, p.Jt] + list(mm))
+        M[0, 1] = M[1, 0] = p.Mc * p.xc  # static moment of an off-centre centre of gravity
         # Track: primary stroke e = g.q + z_w, force -k g e on q.
         Gp = np.array(g_pri)                             # (4, 9)
         Bw = np.hstack([-(p.Kp * Gp).T, -(p.Cp * Gp).T])  # (9, 8)
@@ -177,13 +194,13 @@ class NineDofModel:
         """Generalised gravity forces [N, N m] (bodies' weights; bending gets none:
         a uniform load is orthogonal to the free-free bending shapes)."""
         p = self.params
-        f = np.zeros(len(COORDINATES))
-        f[0], f[2], f[4] = -p.Mc * g, -p.Mt * g, -p.Mt * g
+        f = np.zeros(self.M.shape[0])
+        f[0], f[1], f[2], f[4] = -p.Mc * g, -p.Mc * p.xc * g, -p.Mt * g, -p.Mt * g
         return f
 
     def state_space(self) -> LinearSystem:
         """First-order form with track inputs, control inputs and all :data:`OUTPUTS`."""
-        n = len(COORDINATES)
+        n = self.M.shape[0]
         Minv = np.linalg.inv(self.M)
         B_all = np.hstack([self.Bw, self.Bu])
         A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ self.K, -Minv @ self.C]])
@@ -203,5 +220,5 @@ class NineDofModel:
         vrel_D = np.hstack([np.zeros((6, 4)), self.stroke_track, zeros_u])
         Cm = np.vstack([np.array(acc_C), stroke_C, vrel_C])
         Dm = np.vstack([np.array(acc_D), stroke_D, vrel_D])
-        states = COORDINATES + tuple(f"d{c}" for c in COORDINATES)
+        states = self.coordinates + tuple(f"d{c}" for c in self.coordinates)
         return LinearSystem(A, B, Cm, Dm, states, TRACK_INPUTS + self.control_names, OUTPUTS)

@@ -1,22 +1,30 @@
-"""Parameters of the 9-DOF vertical model, derived from the vehicle file.
+"""Parameters of the simplified vertical model, derived from the vehicle file.
 
 The seed study's Table 1 (the 9-DOF parameters) is missing from its text; every value is
 derived here from the full-vehicle description (seed Table A, in the vehicle file) with the
 rule stated next to it:
 
-- ``Mc, Jc, Lc``: car-body mass, pitch inertia and length (``carbody.*``).
+- ``Mc, Jc``: car-body mass and pitch inertia about its centre of gravity, from the car
+  body's build-up (:func:`railride.carbody_fe.buildup.carbody_mass_properties`), for both
+  car-body options; ``xc`` the centre of gravity's x (the rigid mass matrix carries the
+  static moment ``Mc xc``). ``Lc``: car-body length.
 - ``Lt``: bogie semi-base; ``Lw``: semi-wheelbase.
 - ``Mt, Jt``: bogie-frame mass and pitch inertia. Wheelsets and axle-boxes are unsprung:
   in the 9-DOF model the wheelsets follow the track, so their masses do not enter.
-- ``Kp, Cp`` per wheelset: two axle-boxes, each with one coil spring and one damper,
-  so ``Kp = 2 k_z``, ``Cp = 2 c``.
-- ``Ks, Cs`` per bogie: two air springs and two vertical dampers, so ``Ks = 2 k_z,air``,
-  ``Cs = 2 c_damper + 2 c_air``.
-- ``f1_hz, xi1``: first bending mode; modes 2 and 3 follow from the Euler-beam Eq. 4
-  (frequencies scale with (beta_i L)^2, damping ratios with the frequency).
-- Mechatronic schemes replace dampers; the residual damping (per bogie / per wheelset) is
-  the seed's Section 4 value. In a mechatronic secondary scheme both the vertical dampers
-  and the air-spring damping are replaced by ``residual_damping_secondary``.
+- ``Kp, Cp`` per wheelset and ``Ks, Cs`` per bogie: two elements each; the damping of each
+  scheme (residual damping where a mechatronic stage replaces the dampers) comes from the
+  one definition both models use, :meth:`railride.vehicle.Vehicle.vertical_damping`.
+- Car-body modes (:class:`CarbodyMode`), two options:
+
+  * ``beam`` (the seed's model): three free-free Euler-beam bending modes, seed Eqs. 2-4,
+    from ``first_bending_frequency`` and ``first_bending_damping`` (frequencies scale with
+    (beta_i L)^2, damping ratios with the frequency); modal mass Mc, shapes Y_i.
+  * ``fe`` (matched to the FE body of the 3-D model): every FE mode up to ``fmax_hz`` that
+    moves the car body vertically at the secondary suspension or at a sensor, with its
+    frequency, damping and mass-normalised vertical shape at those five points (the
+    secondary value is the mean over the air-spring floor patches, as the 3-D model's
+    bolster attaches there). Modes that do not move those points vertically (torsion,
+    lateral) cannot enter a vertical plane model and are left out.
 """
 
 from __future__ import annotations
@@ -26,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..vehicle import Vehicle
 
 # Free-free Euler-Bernoulli beam: roots of cos(bL) cosh(bL) = 1 (seed Eq. 2).
@@ -40,20 +49,57 @@ SCHEMES = (
 )
 
 
+SHAPE_POINTS = ("secondary_front", "secondary_rear", "front", "centre", "rear")
+"""Points where a car-body mode's vertical shape is given (front = over the front bogie)."""
+CARBODY_OPTIONS = ("beam", "fe")
+DEFAULT_FMAX_HZ = 30.0
+"""Highest FE mode of the FE-matched model [Hz] (the 3-D model keeps the same, seed S2.2)."""
+MIN_VERTICAL_SHARE = 1e-3
+"""A mode whose largest vertical shape value at the five points is below this share of the
+largest over all modes is invisible to a vertical plane model and is left out [-]."""
+
+
 @dataclass(frozen=True)
-class NineDofParameters:
-    """Physical parameters of the 9-DOF model (SI).
+class CarbodyMode:
+    """One flexible car-body mode of the simplified model.
 
     Attributes
     ----------
-    Mc, Jc, Lc : car-body mass [kg], pitch inertia [kg m^2], length [m]
+    f_hz : natural frequency [Hz]
+    damping_ratio : modal damping ratio [-]
+    modal_mass : generalised mass of the coordinate [kg] (Mc for the beam's Y_i, 1 for
+        mass-normalised FE modes)
+    shape : vertical displacement per unit modal coordinate at :data:`SHAPE_POINTS` [m/m]
+    label : name of the mode
+    """
+
+    f_hz: float
+    damping_ratio: float
+    modal_mass: float
+    shape: tuple[float, float, float, float, float]
+    label: str
+
+    def to_dict(self) -> dict:
+        return {"f_hz": self.f_hz, "damping_ratio": self.damping_ratio, "label": self.label,
+                "modal_mass": self.modal_mass,
+                "shape": dict(zip(SHAPE_POINTS, self.shape))}
+
+
+@dataclass(frozen=True)
+class NineDofParameters:
+    """Physical parameters of the simplified vertical model (SI).
+
+    Attributes
+    ----------
+    Mc, Jc, Lc : car-body mass [kg], pitch inertia about the CoG [kg m^2], length [m]
     Lt : bogie semi-base [m] (bogie centres at x = +Lt and -Lt)
     Mt, Jt : bogie mass [kg] and pitch inertia [kg m^2]
     Lw : semi-wheelbase [m]
     Kp, Cp : primary stiffness [N/m] and damping [N s/m] per wheelset
     Ks, Cs : secondary stiffness [N/m] and damping [N s/m] per bogie
-    f1_hz, xi1 : first bending frequency [Hz] and damping ratio [-]
-    n_bending : number of bending modes (3 in the seed)
+    modes : flexible car-body modes
+    carbody : ``"beam"`` or ``"fe"`` (where the modes come from)
+    xc : x of the car body's centre of gravity [m]
     """
 
     Mc: float
@@ -67,35 +113,83 @@ class NineDofParameters:
     Cp: float
     Ks: float
     Cs: float
-    f1_hz: float
-    xi1: float
-    n_bending: int = 3
+    modes: tuple[CarbodyMode, ...]
+    carbody: str = "beam"
+    xc: float = 0.0
+
+    @property
+    def n_bending(self) -> int:
+        """Number of flexible car-body modes."""
+        return len(self.modes)
 
     @property
     def bending_frequencies_hz(self) -> np.ndarray:
-        """Bending frequencies [Hz] from seed Eq. 4: f_i = f1 (beta_i L / beta_1 L)^2."""
-        ratio = np.asarray(BETA_L[: self.n_bending]) / BETA_L[0]
-        return self.f1_hz * ratio**2
+        """Flexible-mode frequencies [Hz]."""
+        return np.array([m.f_hz for m in self.modes])
 
     @property
     def bending_damping(self) -> np.ndarray:
-        """Bending damping ratios [-]: seed Eq. 4, xi_i = (mu I / 2 EI) omega_i, so xi ~ f."""
-        return self.xi1 * self.bending_frequencies_hz / self.f1_hz
+        """Flexible-mode damping ratios [-]."""
+        return np.array([m.damping_ratio for m in self.modes])
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict:
         """Values with the names of the seed's nomenclature (for JSON output)."""
-        return dataclasses.asdict(self)
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "modes"}
+        d["carbody_modes"] = [m.to_dict() for m in self.modes]
+        return d
 
 
 PARAMETER_UNITS = {
     "Mc": "kg", "Jc": "kg m^2", "Lc": "m", "Lt": "m", "Mt": "kg", "Jt": "kg m^2", "Lw": "m",
     "Kp": "N/m per wheelset", "Cp": "N s/m per wheelset", "Ks": "N/m per bogie",
-    "Cs": "N s/m per bogie", "f1_hz": "Hz", "xi1": "-", "n_bending": "-",
+    "Cs": "N s/m per bogie", "carbody": "-", "xc": "m",
 }
 
 
-def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive") -> NineDofParameters:
-    """Derive the 9-DOF parameters of a vehicle for a suspension scheme.
+def beam_modes(Lc: float, Lt: float, f1_hz: float, xi1: float, Mc: float,
+               n: int = 3) -> tuple[CarbodyMode, ...]:
+    """Free-free Euler-beam bending modes (seed Eqs. 2-4) with shapes at the five points."""
+    from .model import bending_shape
+
+    xi = {"secondary_front": Lc / 2 + Lt, "secondary_rear": Lc / 2 - Lt,
+          "front": Lc / 2 + Lt, "centre": Lc / 2, "rear": Lc / 2 - Lt}
+    out = []
+    for i, bl in enumerate(BETA_L[:n]):
+        f = f1_hz * (bl / BETA_L[0]) ** 2
+        shape = tuple(float(bending_shape(xi[p], bl, Lc)) for p in SHAPE_POINTS)
+        out.append(CarbodyMode(float(f), float(xi1 * f / f1_hz), float(Mc), shape,
+                               f"bending {i + 1}"))
+    return tuple(out)
+
+
+def fe_modes(vehicle: Vehicle, fmax_hz: float = DEFAULT_FMAX_HZ,
+             basis: object | None = None) -> tuple[CarbodyMode, ...]:
+    """FE car-body modes up to ``fmax_hz`` [Hz] with vertical shapes at the five points."""
+    from ..carbody_fe.basis import modal_basis
+
+    b = modal_basis(vehicle) if basis is None else basis
+    modes = np.asarray(b.modes)
+    uz = modes[:, 2, :]
+
+    def mean_z(*sets: str) -> np.ndarray:
+        idx = [i for s in sets for i in b.interface(s)]
+        return uz[idx].mean(axis=0)
+
+    shapes = np.array([mean_z("secondary_front_left", "secondary_front_right"),
+                       mean_z("secondary_rear_left", "secondary_rear_right"),
+                       mean_z("sensor_front"), mean_z("sensor_centre"), mean_z("sensor_rear")])
+    keep = np.flatnonzero(np.asarray(b.frequencies) <= fmax_hz)
+    peak = np.abs(shapes[:, keep]).max(axis=0) if keep.size else np.zeros(0)
+    visible = keep[peak >= MIN_VERTICAL_SHARE * (peak.max() if peak.size else 0.0)]
+    return tuple(CarbodyMode(float(b.frequencies[k]), float(b.damping[k]),
+                             float(b.modal_mass[k]), tuple(float(v) for v in shapes[:, k]),
+                             str(b.labels[k])) for k in visible)
+
+
+def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: str = "beam",
+                            fmax_hz: float = DEFAULT_FMAX_HZ,
+                            basis: object | None = None) -> NineDofParameters:
+    """Derive the simplified model's parameters of a vehicle for a suspension scheme.
 
     Parameters
     ----------
@@ -104,32 +198,46 @@ def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive") -> NineDo
     scheme
         One of :data:`SCHEMES`. Mechatronic schemes keep only the residual passive damping
         in the suspension stage that carries the actuators / controlled dampers.
+    carbody
+        ``"beam"`` (seed Eqs. 2-4) or ``"fe"`` (the FE body's modes, see module docstring).
+    fmax_hz
+        Highest FE mode kept [Hz] (``fe`` only).
+    basis
+        FE modal basis to take the modes from (``fe`` only); default the vehicle's.
 
     Returns
     -------
     NineDofParameters
     """
+    from ..carbody_fe.buildup import carbody_mass_properties
+
     if scheme not in SCHEMES:
-        raise ValueError(f"unknown scheme {scheme!r}; expected one of {', '.join(SCHEMES)}")
-    cb, sec, pri, mech = vehicle.carbody, vehicle.secondary, vehicle.primary, vehicle.mechatronic
-    cs = 2 * sec.vertical_damper_coefficient + 2 * sec.air_spring_damping_z
-    cp = 2 * pri.damper_coefficient
-    if scheme.endswith("secondary"):
-        cs = mech.residual_damping_secondary
-    elif scheme.endswith("primary"):
-        cp = mech.residual_damping_primary
+        raise InputError(f"unknown scheme {scheme!r}; expected one of {', '.join(SCHEMES)}")
+    if carbody not in CARBODY_OPTIONS:
+        raise InputError(f"car-body model {carbody!r}; expected one of "
+                         + ", ".join(CARBODY_OPTIONS))
+    cb, sec, pri = vehicle.carbody, vehicle.secondary, vehicle.primary
+    props = carbody_mass_properties(vehicle)
+    damping = vehicle.vertical_damping(scheme)
+    lt = vehicle.bogie.semi_base
+    if carbody == "beam":
+        modes = beam_modes(cb.length, lt, cb.first_bending_frequency, cb.first_bending_damping,
+                           props.mass)
+    else:
+        modes = fe_modes(vehicle, fmax_hz, basis)
     return NineDofParameters(
-        Mc=cb.mass,
-        Jc=cb.inertia_yy,
+        Mc=props.mass,
+        Jc=float(props.inertia[1, 1]),
         Lc=cb.length,
-        Lt=vehicle.bogie.semi_base,
+        Lt=lt,
         Mt=vehicle.bogie.mass,
         Jt=vehicle.bogie.inertia_yy,
         Lw=vehicle.wheelset.semi_wheelbase,
         Kp=2 * pri.spring_stiffness_z,
-        Cp=cp,
+        Cp=damping.per_wheelset,
         Ks=2 * sec.air_spring_stiffness_z,
-        Cs=cs,
-        f1_hz=cb.first_bending_frequency,
-        xi1=cb.first_bending_damping,
+        Cs=damping.per_bogie,
+        modes=modes,
+        carbody=carbody,
+        xc=float(props.cog[0]),
     )

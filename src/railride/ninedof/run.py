@@ -9,7 +9,7 @@ import numpy as np
 from ..results import SimulationResult, package_versions
 from ..vehicle import Vehicle
 from .model import ACCELERATION_OUTPUTS, OUTPUTS, STROKE_OUTPUTS, NineDofModel
-from .parameters import parameters_from_vehicle
+from .parameters import DEFAULT_FMAX_HZ, parameters_from_vehicle
 
 UNITS = {name: "m/s^2" for name in ACCELERATION_OUTPUTS}
 UNITS.update({name: "m" for name in STROKE_OUTPUTS})
@@ -18,7 +18,8 @@ UNITS.update({name: "m/s" for name in OUTPUTS if name.startswith("vrel")})
 
 def simulate_passive(vehicle: Vehicle, wheel_displacement: np.ndarray,
                      wheel_velocity: np.ndarray, fs_hz: float, lead_in_s: float = 0.0,
-                     metadata: dict | None = None) -> SimulationResult:
+                     metadata: dict | None = None, carbody: str = "beam",
+                     fmax_hz: float = DEFAULT_FMAX_HZ) -> SimulationResult:
     """Simulate the passive 9-DOF model under given wheelset inputs.
 
     Parameters
@@ -36,6 +37,9 @@ def simulate_passive(vehicle: Vehicle, wheel_displacement: np.ndarray,
         the signals keep it so that filters can settle on it.
     metadata
         Extra metadata to record (track, seed, speed).
+    carbody, fmax_hz
+        Car-body model, ``"beam"`` (seed) or ``"fe"`` (FE-matched, modes up to ``fmax_hz``
+        [Hz]); see :func:`railride.ninedof.parameters_from_vehicle`.
 
     Returns
     -------
@@ -44,7 +48,7 @@ def simulate_passive(vehicle: Vehicle, wheel_displacement: np.ndarray,
     """
     from .simulate import simulate_linear
 
-    params = parameters_from_vehicle(vehicle, "passive")
+    params = parameters_from_vehicle(vehicle, "passive", carbody, fmax_hz)
     sys = NineDofModel.from_parameters(params).state_space()
     u = np.vstack([wheel_displacement, wheel_velocity])
     dt = 1.0 / fs_hz
