@@ -88,3 +88,77 @@ def test_bad_toml_and_missing_file(tmp_path):
         load_vehicle(_write(tmp_path, "mass = = 3"))
     with pytest.raises(InputError, match="not found"):
         load_vehicle(tmp_path / "nope.toml")
+
+
+def _stated_mass_line(text: str) -> re.Match:
+    """The ``mass = ...`` line of ``[carbody]`` (the first ``mass`` key of the file)."""
+    m = re.search(r"^mass\s*=.*$", text[text.index("[carbody]"):], re.M)
+    assert m is not None
+    return m
+
+
+def test_stated_carbody_mass_is_checked_against_build_up(tmp_path):
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
+    built = carbody_mass_properties(load_vehicle()).mass
+    text = default_vehicle_text()
+    start = text.index("[carbody]")
+    line = _stated_mass_line(text)
+    bad = text[:start + line.start()] + "mass = 30000.0" + text[start + line.end():]
+    with pytest.raises(InputError, match=r"carbody\.mass") as info:
+        load_vehicle(_write(tmp_path, bad))
+    msg = str(info.value)
+    assert "\n" not in msg and "car.toml" in msg
+    assert "30000" in msg and f"{built:.6g}" in msg  # the stated and the built-up value
+    # Within the 2 % tolerance the same file loads; the check is two-sided.
+    for factor, ok in ((1.015, True), (0.985, True), (1.03, False), (0.97, False)):
+        edited = (text[:start + line.start()] + f"mass = {built * factor:.1f}"
+                  + text[start + line.end():])
+        if ok:
+            assert load_vehicle(_write(tmp_path, edited)).carbody_mass == pytest.approx(built)
+        else:
+            with pytest.raises(InputError, match=r"carbody\.mass"):
+                load_vehicle(_write(tmp_path, edited))
+
+
+def test_stated_carbody_mass_is_optional(tmp_path):
+    text = default_vehicle_text()
+    start = text.index("[carbody]")
+    line = _stated_mass_line(text)
+    v = load_vehicle(_write(tmp_path, text[:start + line.start()] + text[start + line.end():]))
+    assert v.carbody.mass is None
+    assert v.carbody_mass == pytest.approx(load_vehicle().carbody_mass)
+
+
+@pytest.mark.parametrize("old,new,fragment", [
+    ('attachment = "roof"', 'attachment = "wall"', "carbody.equipment[0].attachment"),
+    ('region = "floor"', 'region = "wall"', "carbody.distributed[0].region"),
+])
+def test_bad_choice_names_the_array_key(tmp_path, old, new, fragment):
+    text = default_vehicle_text()
+    assert old in text
+    with pytest.raises(InputError, match=re.escape(fragment)) as info:
+        load_vehicle(_write(tmp_path, text.replace(old, new, 1)))
+    msg = str(info.value)
+    assert "\n" not in msg and "car.toml" in msg and "'wall'" in msg
+
+
+def test_equipment_footprint_outside_body(tmp_path):
+    v = load_vehicle()
+    i, item = next((i, e) for i, e in enumerate(v.carbody.equipment) if e.x > 0 and e.y == 0.0
+                   and e.attachment == "floor" and e.x + e.length / 2 > 0.45 * v.carbody.length)
+    text = default_vehicle_text()
+    # Move the item so that its footprint just passes the front end of the body.
+    x_new = v.carbody.length / 2 - item.length / 2 + 0.05
+    old = f"x = {item.x}\n"
+    pos = text.index(f'name = "{item.name}"')
+    at = text.index(old, pos)
+    bad = text[:at] + f"x = {x_new}\n" + text[at + len(old):]
+    with pytest.raises(InputError, match=re.escape(f"carbody.equipment[{i}]")) as info:
+        load_vehicle(_write(tmp_path, bad))
+    msg = str(info.value)
+    assert "\n" not in msg and item.name in msg and "footprint" in msg
+    # Just inside, it loads.
+    x_ok = v.carbody.length / 2 - item.length / 2 - 0.05
+    assert load_vehicle(_write(tmp_path, text[:at] + f"x = {x_ok}\n"
+                               + text[at + len(old):])).carbody.equipment[i].x == x_ok

@@ -441,7 +441,7 @@ def _parse_table(cls: type, table: Any, where: str, prefix: str) -> Any:
     values: dict[str, Any] = {}
     for f in fields:
         key = f"{prefix}.{f.name}"
-        if f.name not in table:
+        if f.name not in table or (f.name in optional and table[f.name] is None):
             continue  # an optional key left out
         value = table[f.name]
         kind = hints[f.name]
@@ -464,7 +464,7 @@ def _parse_table(cls: type, table: Any, where: str, prefix: str) -> Any:
 
 def _parse_array(item_cls: type, value: Any, where: str, key: str) -> tuple[Any, ...]:
     """An array of tables (``[[key]]`` in TOML), each parsed as ``item_cls``."""
-    if not isinstance(value, list):
+    if not isinstance(value, (list, tuple)):
         raise InputError(f"{where}: '{key}' must be an array of tables ([[{key}]])")
     items = tuple(_parse_table(item_cls, t, where, f"{key}[{i}]") for i, t in enumerate(value))
     names = [getattr(it, "name", None) for it in items]

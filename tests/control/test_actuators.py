@@ -1,11 +1,13 @@
-"""Actuator lag (seed Eq. 8) and semi-active clipping law (seed Eq. 9)."""
+"""Actuator lag (seed Eq. 8), semi-active clipping law (seed Eq. 9) and the valve model."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from railride.control.actuators import DiscreteLag, FirstOrderLag, SemiActiveLaw, semi_active_force
+from railride.control.actuators import (DiscreteLag, FirstOrderLag, SemiActiveLaw, SemiActiveValve,
+                                        non_dissipative_fraction, semi_active_coefficient,
+                                        semi_active_force)
 from railride.errors import InputError
 from railride.vehicle import load_vehicle
 
@@ -62,6 +64,8 @@ def test_bad_device_values_are_input_errors():
         FirstOrderLag(0.0)
     with pytest.raises(InputError, match="d_max"):
         SemiActiveLaw(5e3, 1e3)
+    with pytest.raises(InputError, match="lag"):
+        SemiActiveLaw(5e3, 1e5, lag="valve")
 
 
 def test_law_equals_eq9_literally_and_its_clip_form():
@@ -78,3 +82,83 @@ def test_law_equals_eq9_literally_and_its_clip_form():
     a, b = dmin * v, dmax * v
     clip = np.minimum(np.maximum(u, np.minimum(a, b)), np.maximum(a, b))
     np.testing.assert_allclose(clip, lit, rtol=1e-15, atol=0)
+
+
+def test_valve_is_the_default_and_the_force_lag_is_named():
+    mech = load_vehicle().mechatronic
+    law = SemiActiveLaw.from_mechatronic(mech)
+    assert law.lag == "coefficient" and law.is_valve and law.mode == "valve"
+    old = SemiActiveLaw.from_mechatronic(mech, lag="force")
+    assert not old.is_valve and old.mode == "force-lag (seed Eq. 9 literal)"
+    assert old.describe() == {"mode": "force-lag (seed Eq. 9 literal)", "lag_on": "force",
+                              "d_min_ns_per_m": 5e3, "d_max_ns_per_m": 1e5}
+
+
+def test_demanded_coefficient_is_eq9_as_a_coefficient():
+    # c_dem = clip(u / v, d_min, d_max) where u v >= 0, else d_min, written out case by
+    # case; c_dem v is the Eq. 9 force; zero and tiny velocities give no warning (the
+    # pytest configuration turns railride's RuntimeWarnings into errors)
+    rng = np.random.default_rng(11)
+    dmin, dmax = 5e3, 1e5
+    u = rng.normal(0, 5e3, 5000)
+    v = np.where(rng.random(5000) < 0.02, 0.0, rng.normal(0, 0.05, 5000))
+    lit = np.array([dmin if (ui * vi < 0 or vi == 0) else min(max(ui / vi, dmin), dmax)
+                    for ui, vi in zip(u, v)])
+    c = semi_active_coefficient(u, v, dmin, dmax)
+    np.testing.assert_allclose(c, lit, rtol=1e-15, atol=0)
+    assert np.all((c >= dmin) & (c <= dmax))
+    f = semi_active_force(u, v, dmin, dmax)
+    np.testing.assert_allclose(c * v, f, rtol=1e-14, atol=1e-12)
+    law = SemiActiveLaw(dmin, dmax)
+    out = np.empty(5000)
+    assert law.coefficient(u, v, out=out) is out
+    np.testing.assert_array_equal(out, c)
+    # v = 0, subnormal and tiny velocities, zero and huge references: finite, in range
+    edge_u = np.array([0.0, 1e3, -1e3, 1e3, 1e6, 1e3, 0.0])
+    edge_v = np.array([0.0, 0.0, 5e-324, 1e-300, 1e-150, 1e-12, 1e-3])
+    with np.errstate(all="raise"):
+        ce = semi_active_coefficient(edge_u, edge_v, dmin, dmax)
+    np.testing.assert_array_equal(ce, [dmin, dmin, dmin, dmin, dmax, dmax, dmin])
+
+
+@pytest.mark.parametrize("tr", [0.005, 0.010])
+def test_valve_lag_is_the_exact_exponential_on_the_coefficient(tr):
+    # a step of the demanded coefficient from d_min to c1 at t = 0, then down to c2 at t1:
+    # c(t) = c1 + (d_min - c1) exp(-t / T_r), then c2 + (c(t1) - c2) exp(-(t - t1) / T_r),
+    # exact at the samples (ZOH); the force is c(t) v with the current velocity
+    dmin, dmax, dt = 5e3, 1e5, 1e-3
+    law = SemiActiveLaw(dmin, dmax)
+    valve = SemiActiveValve(law, FirstOrderLag(tr), dt, 3)
+    assert np.all(valve.coefficient == dmin)
+    c1, c2, n1 = 8e4, 2e4, 60
+    valve.set_demand(np.full(3, c1))
+    c = np.array([valve.step().copy() for _ in range(n1)])
+    t = dt * np.arange(1, n1 + 1)
+    np.testing.assert_allclose(c[:, 0], c1 + (dmin - c1) * np.exp(-t / tr), rtol=0,
+                               atol=1e-10 * dmax)
+    valve.set_demand(np.full(3, c2))
+    c_t1 = c[-1, 0]
+    down = np.array([valve.step().copy() for _ in range(100)])
+    np.testing.assert_allclose(down[:, 1], c2 + (c_t1 - c2) * np.exp(-dt * np.arange(1, 101) / tr),
+                               rtol=0, atol=1e-10 * dmax)
+    assert np.all((down >= dmin) & (down <= dmax))
+    v = np.array([0.1, -0.2, 0.0])
+    f = valve.forces(v)
+    np.testing.assert_array_equal(f, valve.coefficient * v)
+    assert np.all(f * v >= 0)
+    # demands outside the limits are clipped; an ideal valve (no lag) follows at once
+    ideal = SemiActiveValve(law, None, dt, 2)
+    ideal.set_demand(np.array([1e6, -1.0]))
+    np.testing.assert_array_equal(ideal.step(), [dmax, dmin])
+    valve.reset()
+    assert np.all(valve.coefficient == dmin) and np.all(valve.force == 0)
+
+
+def test_non_dissipative_fraction():
+    v = np.array([[1.0, -1.0, 2.0, 0.0], [1.0, 1.0, 1.0, 1.0]])
+    f = np.array([[1.0, 1.0, 2.0, 3.0], [-1.0, -1.0, -1.0, 1.0]])
+    assert non_dissipative_fraction(f, v) == 0.75          # device 2 pushes 3 of 4
+    assert non_dissipative_fraction(f[0], v[0]) == 0.25
+    assert non_dissipative_fraction(np.abs(v) * v, v) == 0.0
+    with pytest.raises(InputError, match="shapes"):
+        non_dissipative_fraction(f, v[0])

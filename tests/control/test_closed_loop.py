@@ -5,9 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railride.control import (ClosedLoopCase, Controller, DesignError, check_stable, design_lqg,
-                              simulate_closed_loop)
-from railride.control.closed_loop import _batch_commands, discrete_response
+from railride.control import (ClosedLoopCase, Controller, DesignError, SemiActiveLaw, check_stable,
+                              design_lqg, simulate_closed_loop)
+from railride.control.actuators import non_dissipative_fraction
+from railride.control.closed_loop import (_batch_commands, _batch_loop, discrete_response,
+                                          valve_plant)
 from railride.control.controller import ControllerMatrices, closed_loop
 from railride.errors import InputError
 
@@ -23,29 +25,99 @@ def _short(inputs, n):
     return np.vstack([inputs.displacement[:, :n], inputs.velocity[:, :n]])
 
 
-def test_controller_step_reproduces_the_batched_loop(plants, inputs, lqg_semi):
-    # The object a step callback uses (Controller.step + the sampled plant) gives the same
-    # commands as the vectorised batch loop, sample by sample.
-    plant = plants["semi-active-secondary"]
-    P = plant.discretise(1 / FS)
-    w = _short(inputs, 1500)
-    ref = _batch_commands([ClosedLoopCase(plant, lqg_semi)], [P], w)[0]
-    ctrl = Controller(lqg_semi)
+@pytest.fixture(scope="module")
+def lqg_semi_primary(plants):
+    return design_lqg(plants["semi-active-primary"], 1.0, FS)
+
+
+def _with_lag(ctrl, lag):
+    law = ctrl.semi_active
+    return ctrl.with_semi_active(SemiActiveLaw(law.d_min, law.d_max, lag))
+
+
+def _step_by_step(plant, K, w):
+    """The loop written plainly with the object a step callback uses (Controller.step):
+    force lag on the plant's own lag state, or the valve on the plant without it."""
+    dt = 1 / FS
+    valve = K.semi_active.is_valve
+    P = valve_plant(plant, dt) if valve else plant.discretise(dt)
+    ctrl = Controller(K)
     idx = [P.output_names.index(n) for n in ctrl.measurement_names]
+    iv = [P.output_names.index(n) for n in plant.vrel_names]
+    a = plant.lag.pole_factor(dt)
     x = np.zeros(P.Ad.shape[0])
-    cmds = np.empty((2, w.shape[1]))
-    for k in range(w.shape[1]):
+    c = np.full(plant.n_devices, K.semi_active.d_min)
+    N = w.shape[1]
+    cmds, coefs = np.empty((plant.n_devices, N)), np.empty((plant.n_devices, N))
+    for k in range(N):
         y = P.C @ x + P.Dw @ w[:, k]
+        if valve:
+            f = c * y[iv]                       # F[k] = c[k] vrel[k], held over the interval
+            y += P.Du @ f
         u = ctrl.step(y[idx])
-        cmds[:, k] = u
-        if k + 1 < w.shape[1]:
-            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ u
-    scale = np.abs(ref).max()
-    np.testing.assert_allclose(cmds, ref, rtol=0, atol=1e-9 * scale)
+        cmds[:, k], coefs[:, k] = u, c
+        if valve:
+            c = a * c + (1 - a) * ctrl.demanded_coefficient
+        if k + 1 < N:
+            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ (f if valve else u)
+    return cmds, coefs, ctrl
+
+
+@pytest.mark.parametrize("lag", ["force", "coefficient"])
+def test_controller_step_reproduces_the_batched_loop(plants, inputs, lqg_semi, lag):
+    # The object a step callback uses (Controller.step + the sampled plant) gives the same
+    # commands as the vectorised batch loop, sample by sample; for the valve also the same
+    # coefficients. "force" is the seed's Eq. 9 read literally, the loop of before.
+    plant = plants["semi-active-secondary"]
+    K = _with_lag(lqg_semi, lag)
+    w = _short(inputs, 1500)
+    (tr,) = _batch_loop([ClosedLoopCase(plant, K)], [plant.discretise(1 / FS)], w)
+    cmds, coefs, ctrl = _step_by_step(plant, K, w)
+    scale = np.abs(tr.u).max()
+    np.testing.assert_allclose(cmds, tr.u, rtol=0, atol=1e-9 * scale)
+    if lag == "coefficient":
+        np.testing.assert_allclose(coefs, tr.c, rtol=0, atol=1e-9 * K.semi_active.d_max)
+        assert tr.c.max() > 0.5 * K.semi_active.d_max        # the valve does open and close
+    else:
+        assert tr.c is None
     ctrl.reset()
     assert not np.any(ctrl.state)
+    assert np.all(ctrl.demanded_coefficient == K.semi_active.d_min)
     with pytest.raises(InputError, match="measurement vector"):
         ctrl.step(np.zeros(3))
+
+
+def test_controller_command_is_the_same_in_both_modes(plants, lqg_semi):
+    # the valve mode only adds the demanded coefficient: the command (the Eq. 9 target the
+    # observer is fed) and so the controller recursion are those of the force-lag mode
+    rng = np.random.default_rng(2)
+    a, b = Controller(_with_lag(lqg_semi, "force")), Controller(_with_lag(lqg_semi, "coefficient"))
+    law = lqg_semi.semi_active
+    for _ in range(200):
+        m = np.concatenate([rng.normal(0, 0.3, 5), rng.normal(0, 0.05, 2)])
+        ua, ub = a.step(m), b.step(m)
+        np.testing.assert_allclose(ub, ua, rtol=1e-13, atol=1e-9)
+        np.testing.assert_allclose(b.demanded_coefficient * m[5:], ub, rtol=1e-13, atol=1e-9)
+        assert np.all((b.demanded_coefficient >= law.d_min) & (b.demanded_coefficient <= law.d_max))
+    np.testing.assert_allclose(b.state, a.state, rtol=1e-12, atol=1e-12 * np.abs(a.state).max())
+    assert b.semi_active.mode == "valve" and a.semi_active.mode.startswith("force-lag")
+
+
+def test_mixed_batch_equals_single_runs(plants, inputs, lqg_semi, lqg_semi_primary):
+    # valve and force-lag cases of both stages in one batch give what each gives alone
+    w = _short(inputs, 2000)
+    cases = [ClosedLoopCase(plants[f"semi-active-{st}"], _with_lag(K, lag))
+             for st, K in (("secondary", lqg_semi), ("primary", lqg_semi_primary))
+             for lag in ("coefficient", "force")]
+    names = [["acc_centre", f"force_{c.plant.devices[0]}"] for c in cases]
+    P = [c.plant.discretise(1 / FS) for c in cases]
+    batch = _batch_loop(cases, P, w, names)
+    for i, c in enumerate(cases):
+        (one,) = _batch_loop([c], [P[i]], w, [names[i]])
+        np.testing.assert_allclose(batch[i].u, one.u, rtol=0, atol=1e-9 * np.abs(one.u).max())
+        for yb, y1 in zip(batch[i].y, one.y):
+            np.testing.assert_allclose(yb, y1, rtol=0, atol=1e-9 * np.abs(y1).max())
+        assert (batch[i].c is None) == (one.c is None) == (not c.controller.semi_active.is_valve)
 
 
 def test_batched_loop_equals_modal_closed_loop_for_a_linear_case(plants, inputs, lqg_semi):
@@ -67,24 +139,73 @@ def test_batched_loop_equals_modal_closed_loop_for_a_linear_case(plants, inputs,
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-7 * np.abs(b).max())
 
 
-def test_semi_active_commands_respect_damper_limits_and_dissipate(plants, inputs, lqg_semi):
-    plant = plants["semi-active-secondary"]
-    res = simulate_closed_loop([ClosedLoopCase(plant, lqg_semi)], inputs.displacement,
-                               inputs.velocity, FS, LEAD_IN)[0]
-    law = plant.semi_active
-    for d in plant.devices:
-        u, v, f = res[f"cmd_{d}"], res[f"vrel_{d}"], res[f"force_{d}"]
+def test_semi_active_dampers_never_push_in_valve_mode(plants, inputs, lqg_semi,
+                                                     lqg_semi_primary):
+    # Valve mode (default): F[k] = c[k] vrel[k] with c in [d_min, d_max], so every device
+    # dissipates at every sample. The force-lag mode (seed Eq. 9 literal) keeps the lagged
+    # force of before, which pushes for a while after vrel changes sign.
+    cases = [ClosedLoopCase(plants[f"semi-active-{st}"], _with_lag(K, lag))
+             for st, K in (("secondary", lqg_semi), ("primary", lqg_semi_primary))
+             for lag in ("coefficient", "force")]
+    assert plants["semi-active-primary"].semi_active.is_valve          # the default
+    n = int(13 * FS) + 1                                                # 13 s of the track
+    results = simulate_closed_loop(cases, inputs.displacement[:, :n], inputs.velocity[:, :n],
+                                   FS, LEAD_IN)
+    shares = {}
+    for case, res in zip(cases, results):
+        plant, law = case.plant, case.controller.semi_active
+        F = np.vstack([res[f"force_{d}"] for d in plant.devices])
+        v = np.vstack([res[f"vrel_{d}"] for d in plant.devices])
+        u = np.vstack([res[f"cmd_{d}"] for d in plant.devices])
         tol = 1e-9 * np.abs(u).max()
         # Eq. 9 at every sample: d_min |v| <= |u| <= d_max |v|, same sign as v
         assert np.all(np.abs(u) <= law.d_max * np.abs(v) + tol)
         assert np.all(np.abs(u) >= law.d_min * np.abs(v) - tol)
         assert np.all(u * v >= -tol * np.abs(v))
-        # the lagged force: dissipative on average, non-dissipative only briefly (NOTES.md)
-        power = f * v
-        assert power.mean() > 0
-        assert np.mean(power < 0) < 0.15
-    assert res.metadata["scheme"] == "semi-active-secondary"
-    assert res.units["cmd_s1"] == "N" and res.units["acc_front"] == "m/s^2"
+        assert np.mean(F * v) > 0                                   # dissipates on average
+        meta = res.metadata["controller"]["semi_active"]
+        assert meta["mode"] == law.mode and meta["d_max_ns_per_m"] == law.d_max
+        shares[(plant.stage, law.lag)] = non_dissipative_fraction(F, v)
+        if law.is_valve:
+            c = np.vstack([res[f"damping_{d}"] for d in plant.devices])
+            assert res.units[f"damping_{plant.devices[0]}"] == "N s/m"
+            assert np.all((c >= law.d_min) & (c <= law.d_max))
+            assert c.max() > 0.9 * law.d_max and c.min() == law.d_min
+            np.testing.assert_allclose(F, c * v, rtol=1e-9, atol=1e-9 * np.abs(F).max())
+            assert non_dissipative_fraction(F, v) == 0.0
+            assert np.all(F * v >= 0)
+        else:
+            # the lag of seed Eq. 8 on the clipped force, exact for the held command
+            a = plant.lag.pole_factor(1 / FS)
+            np.testing.assert_allclose(F[:, 1:], a * F[:, :-1] + (1 - a) * u[:, :-1],
+                                       rtol=0, atol=1e-8 * np.abs(F).max())
+            assert f"damping_{plant.devices[0]}" not in res.signals
+    # force lag: about 8 % (secondary) and 25 % (primary) of the samples push (NOTES.md)
+    assert 0.02 < shares[("secondary", "force")] < 0.15
+    assert 0.10 < shares[("primary", "force")] < 0.35
+    assert results[0].metadata["scheme"] == "semi-active-secondary"
+    assert results[0].units["cmd_s1"] == "N" and results[0].units["acc_front"] == "m/s^2"
+
+
+def test_valve_plant_is_the_ninedof_plant_with_forces_as_inputs(plants):
+    # built by splitting the lagged plant at its lag states; the same as the 9-DOF model's
+    # own state space (force inputs) sampled with the commands' hold
+    from railride.ninedof import NineDofModel
+    from railride.ninedof.simulate import foh_matrices
+
+    p = plants["semi-active-primary"]
+    s9 = NineDofModel.from_parameters(p.params, p.stage).state_space()
+    V = valve_plant(p, 1 / FS)
+    Ad, B0, B1 = foh_matrices(s9.A, s9.B, 1 / FS)
+    nw, m = 8, len(s9.output_names)
+    assert V.output_names[:m] == s9.output_names
+    for a, b in ((V.Ad, Ad), (V.Bw0, B0[:, :nw]), (V.Bw1, B1[:, :nw]),
+                 (V.Bu, B0[:, nw:] + B1[:, nw:]), (V.C[:m], s9.C), (V.Dw[:m], s9.D[:, :nw]),
+                 (V.Du[:m], s9.D[:, nw:])):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.abs(b).max())
+    np.testing.assert_array_equal(V.rows_u(list(p.force_names)), np.eye(p.n_devices))
+    assert not np.any(V.rows_u(list(p.vrel_names)))        # no feed-through to velocities
+    assert np.any(V.rows_u(["acc_bogie1"]))                 # but to accelerations
 
 
 def test_unstable_controller_is_refused(plants):

@@ -1,10 +1,13 @@
-"""Force input of a controller (PreStep at a fixed rate) between bogie and car body / axle-box."""
+"""Force input of a controller (PreStep at a fixed rate) between bogie and car body / axle-box,
+and semi-active valves (lagging damping coefficient of the damper connectors)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from railride.control import ControlPlant, Controller, SemiActiveLaw, design_lqg
+from railride.control.actuators import non_dissipative_fraction
 from railride.errors import InputError
 from railride.fmbs import ActuatorInput, FmbsVehicle, RailInputs, simulate_inputs
 
@@ -86,3 +89,45 @@ def test_bad_controllers_are_refused(vehicle):
     fm = FmbsVehicle(vehicle, 30.0, actuators=act)
     with pytest.raises(InputError, match="expected"):
         fm.run(RailInputs.zeros(10, 2e-3), lead_in_s=0.0)
+
+
+@pytest.mark.parametrize("scheme, lag", [("secondary", "coefficient"), ("primary", "coefficient"),
+                                         ("secondary", "force")])
+def test_semi_active_valve_never_pushes(vehicle, inputs, scheme, lag):
+    # LQG of the semi-active scheme at 250 Hz (two solver steps per sample). In valve mode
+    # (default) the coefficient c(t) lags its demand at every solver step and the solver
+    # applies c v_rel itself: at every output sample F = c v_rel with c in [d_min, d_max],
+    # so F v_rel >= 0. The force-lag mode (seed Eq. 9 literal) pushes now and then.
+    plant = ControlPlant.from_vehicle(vehicle, f"semi-active-{scheme}")
+    law = plant.semi_active
+    ctrl = design_lqg(plant, 1.0, 250.0)
+    if lag != "coefficient":
+        ctrl = ctrl.with_semi_active(SemiActiveLaw(law.d_min, law.d_max, lag))
+    act = ActuatorInput(Controller(ctrl), scheme)
+    assert act.mode == ctrl.semi_active.mode
+    assert act.describe(vehicle)["semi_active"]["mode"] == act.mode
+    res = simulate_inputs(vehicle, inputs, lead_in_s=1.0, actuators=act)
+    F = np.vstack([res[f"force_{d}"] for d in plant.devices])
+    v = np.vstack([res[f"vrel_{d}"] for d in plant.devices])
+    assert np.mean(F * v) > 0
+    if lag == "force":
+        assert non_dissipative_fraction(F, v) > 0.0
+        assert "damping_s1" not in res.signals
+        return
+    c = np.vstack([res[f"damping_{d}"] for d in plant.devices])
+    assert res.units[f"damping_{plant.devices[0]}"] == "N s/m"
+    assert np.all((c >= law.d_min) & (c <= law.d_max))
+    assert c.max() > 0.5 * law.d_max                   # the valve does open and close
+    np.testing.assert_allclose(F, c * v, rtol=0, atol=1e-9 * np.abs(F).max())
+    assert non_dissipative_fraction(F, v) == 0.0
+    assert np.all(F * v >= 0)
+
+
+def test_valve_mode_needs_the_demanded_coefficient():
+    class NoCoefficient(ConstantController):
+        semi_active = SemiActiveLaw(5e3, 1e5)
+
+    with pytest.raises(InputError, match="demanded_coefficient"):
+        ActuatorInput(NoCoefficient([0.0, 0.0], dt_s=0.002), "secondary")
+    act = ActuatorInput(ConstantController([0.0, 0.0], dt_s=0.002), "secondary")
+    assert act.mode == "active (force lag)" and act.describe()["semi_active"] is None

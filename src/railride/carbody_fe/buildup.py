@@ -219,20 +219,21 @@ def _region_weights(model: ShellModel, region: str, x_min: float, x_max: float,
 
 
 def _footprint(nodes: np.ndarray, surface: np.ndarray, item: Any, where: str) -> tuple:
+    """Surface nodes under the item's footprint (the nearest ones added while fewer than
+    :data:`MIN_FOOTPRINT_NODES` or collinear, as on a coarse mesh) and their rigid fit."""
     p = nodes[surface]
     inside = (np.abs(p[:, 0] - item.x) <= 0.5 * item.length + 1e-9) & \
         (np.abs(p[:, 1] - item.y) <= 0.5 * item.width + 1e-9)
-    idx = surface[inside]
-    if idx.size < MIN_FOOTPRINT_NODES:
-        d = np.hypot(p[:, 0] - item.x, p[:, 1] - item.y)
-        idx = surface[np.argsort(d)[:MIN_FOOTPRINT_NODES]]
+    order = surface[np.argsort(np.hypot(p[:, 0] - item.x, p[:, 1] - item.y))]
     centre = np.array([item.x, item.y, item.z])
-    try:
-        fit = rigid_fit(nodes[idx], centre)
-    except ValueError:
-        raise InputError(f"{where}: the footprint nodes of equipment {item.name!r} are "
-                         "collinear; enlarge its length/width") from None
-    return tuple(int(i) for i in np.sort(idx)), fit
+    idx = surface[inside]
+    for extra in range(0, min(len(order), 64) + 1, 2):
+        cand = np.union1d(idx, order[:max(extra, MIN_FOOTPRINT_NODES - idx.size, 0)])
+        try:
+            return tuple(int(i) for i in cand), rigid_fit(nodes[cand], centre)
+        except ValueError:
+            continue
+    raise InputError(f"{where}: no non-collinear surface nodes to attach it to")
 
 
 def equip_shell(shell: ShellModel, carbody: Any, floor_z: float, roof_z: float,

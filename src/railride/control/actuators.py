@@ -15,7 +15,8 @@ gives ``u = c v_rel`` with ``c > 0`` and dissipates the power ``u v_rel >= 0``.
   ``"coefficient"`` (default, mode ``"valve"``)
       The physical device. The law gives a *demanded damping coefficient*
       ``c_dem = clip(u_ref / v_rel, d_min, d_max)`` where ``u_ref v_rel >= 0``, else
-      ``d_min`` (:func:`semi_active_coefficient`: the same Eq. 9 target as a coefficient).
+      ``d_min`` (:func:`semi_active_coefficient`: the same Eq. 9 target as a coefficient;
+      ``d_min`` at ``v_rel = 0``).
       The valve lags: ``T_r dc/dt = c_dem - c``, so ``c(t)`` stays in ``[d_min, d_max]``,
       and the force is ``F = c(t) v_rel(t)`` with the *current* relative velocity, so
       ``F v_rel = c v_rel^2 >= 0`` always (:class:`SemiActiveValve`).
@@ -194,15 +195,21 @@ def semi_active_force(u_ref: np.ndarray, v_rel: np.ndarray, d_min: float,
     return np.copysign(mag, v)
 
 
+#: Relative velocities at or below this [m/s] count as zero in
+#: :func:`semi_active_coefficient`: no division by them, so no warning, and no overflow for
+#: any reference force below 1e100 N.
+ZERO_VELOCITY = 1e-200
+
+
 def semi_active_coefficient(u_ref: np.ndarray, v_rel: np.ndarray, d_min: float, d_max: float,
                             out: np.ndarray | None = None) -> np.ndarray:
     """Demanded coefficient of a semi-active valve: Eq. 9's target as a coefficient.
 
     ``c_dem = clip(u_ref / v_rel, d_min, d_max)`` where ``u_ref v_rel >= 0``, else
-    ``d_min``; so ``c_dem v_rel`` equals :func:`semi_active_force` (to rounding). At
-    ``v_rel = 0`` (or ``|u_ref| >= d_max |v_rel|``) a nonzero reference demands ``d_max``
-    (the limit for ``v_rel -> 0`` of the same sign), a zero reference ``d_min``. No division
-    by a zero or tiny velocity is done (no warnings).
+    ``d_min`` (a negative ratio clips to ``d_min`` by itself), so ``c_dem v_rel`` is
+    :func:`semi_active_force` to rounding. Where ``|v_rel| <=`` :data:`ZERO_VELOCITY`
+    the valve is asked for ``d_min`` (a zero velocity gives no direction to resist, and
+    the force there is zero anyway); no division by such a velocity is done.
 
     Parameters
     ----------
@@ -210,8 +217,8 @@ def semi_active_coefficient(u_ref: np.ndarray, v_rel: np.ndarray, d_min: float, 
         Reference forces [N].
     v_rel : array_like
         Damper relative velocities [m/s] (broadcast with ``u_ref``).
-    d_min, d_max : float
-        Coefficient limits [N s/m].
+    d_min, d_max : float or array_like
+        Coefficient limits [N s/m] (broadcast with the result).
     out : numpy.ndarray, optional
         Result buffer of the broadcast shape (float).
 
@@ -222,15 +229,12 @@ def semi_active_coefficient(u_ref: np.ndarray, v_rel: np.ndarray, d_min: float, 
     """
     u = np.asarray(u_ref, dtype=float)
     v = np.asarray(v_rel, dtype=float)
-    au, av = np.abs(u), np.abs(v)
-    shape = np.broadcast_shapes(u.shape, v.shape)
     if out is None:
-        out = np.empty(shape)
-    out[...] = d_max
-    # |u| < d_max |v| implies |v| > 0: the only divisions done are by nonzero velocities
-    np.divide(au, av, out=out, where=au < d_max * av)
+        out = np.empty(np.broadcast_shapes(u.shape, v.shape))
+    np.copyto(out, d_min)
+    np.divide(u, v, out=out, where=np.abs(v) > ZERO_VELOCITY)
     np.maximum(out, d_min, out=out)
-    out[...] = np.where((u * v < 0.0) | (au == 0.0), d_min, out)
+    np.minimum(out, d_max, out=out)
     return out
 
 
@@ -280,7 +284,8 @@ class SemiActiveValve:
 
     def set_demand(self, c_dem: np.ndarray) -> None:
         """Hold the demanded coefficients ``c_dem`` [N s/m] (clipped to the limits)."""
-        np.clip(c_dem, self.law.d_min, self.law.d_max, out=self.demand)
+        np.maximum(c_dem, self.law.d_min, out=self.demand)
+        np.minimum(self.demand, self.law.d_max, out=self.demand)
 
     def step(self) -> np.ndarray:
         """Advance one interval under the held demand; returns ``c`` [N s/m] (a view)."""
@@ -288,7 +293,8 @@ class SemiActiveValve:
         c -= self.demand                  # c <- a (c - c_dem) + c_dem
         c *= self.a
         c += self.demand
-        np.clip(c, self.law.d_min, self.law.d_max, out=c)   # rounding only
+        np.maximum(c, self.law.d_min, out=c)          # rounding only: c stays in the limits
+        np.minimum(c, self.law.d_max, out=c)
         return c
 
     def forces(self, v_rel: np.ndarray) -> np.ndarray:

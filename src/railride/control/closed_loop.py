@@ -201,10 +201,13 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     and the relative velocities ``v``::
 
         [z[k+1]; r0[k+1]; v[k+1]] = Mbig s[k]
-        F = c v (valve),  r = r0 + R F,  u = clip(r, min(d_min v, d_max v), max(...))
+        force lag:  u = clip(r0, min(d_min v, d_max v), max(...)),  F = u
+        valve:      F = c v,  r = r0 + R F,  c_dem = coefficient(r, v),  u = c_dem v,
+                    c <- a c + (1 - a) c_dem
 
-    (Eq. 9 in clip form, see :func:`railride.control.actuators.semi_active_force`; ``R``
-    the accelerations' feed-through of ``F`` seen by the controller, zero for a force lag).
+    (Eq. 9 in clip form, see :func:`railride.control.actuators.semi_active_force`, and as a
+    coefficient, :func:`railride.control.actuators.semi_active_coefficient`; ``R`` the
+    accelerations' feed-through of ``F`` seen by the controller).
     The track enters through the last columns, so nothing is precomputed per case.
     Requested plant outputs ride along as extra rows (``y[k+1] = C x[k+1] + D w[k+1]``;
     the force feed-through ``Du F`` is added after the loop), which costs less than a
@@ -276,7 +279,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
             Y[b, :m, w1_] += Do
             Y0[b, :m] = Do @ w[:, 0]
     Mbig = np.concatenate([M, GM, Y], axis=1)   # (B, n + 2 nu + ny, ns)
-    any_linear, any_valve = bool(linear.any()), any(valve)
+    any_linear, any_valve, all_valve = bool(linear.any()), any(valve), all(valve)
     is_valve = np.array(valve)[:, None]
     wT = np.ascontiguousarray(np.vstack([w, np.hstack([w[:, 1:], w[:, -1:]])]).T)  # (N, 2nw)
     s = np.zeros((B, ns, 1))
@@ -284,29 +287,39 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     out = np.zeros((N, B, nu))                  # time-major: contiguous writes
     yout = np.zeros((N, B, ny))
     yout[0] = Y0
-    c = d_lo.copy()                             # valves at rest: d_min
+    cf = np.zeros((B, 2, nu))                   # valve coefficients c [N s/m], forces F [N]
+    c, f = cf[:, 0], cf[:, 1]
+    c[:] = d_lo                                 # valves at rest: d_min
     c_dem = np.empty((B, nu))
+    f3 = f[:, :, None]
+    rf = np.zeros((B, nu, 1))
     if any_valve:
-        cout = np.zeros((N, B, nu))
-        fout = np.zeros((N, B, nu))
+        cfout = np.zeros((N, B, 2, nu))
     g = Gw @ w[:, 0]                            # sample 0: state at rest
     gy = slice(n, n + 2 * nu)
     for k in range(N):
         r, v = g[:, :nu], g[:, nu:]
         if any_valve:
-            f = c * v                           # zero for the cases that are not valves
-            r = r + (R @ f[:, :, None])[:, :, 0]
-        lo, hi = d_lo * v, d_hi * v
-        u = np.minimum(np.maximum(r, np.minimum(lo, hi)), np.maximum(lo, hi))
+            np.multiply(c, v, out=f)            # F[k] = c[k] vrel[k] (unused if no valve)
+            np.matmul(R, f3, out=rf)
+            r += rf[:, :, 0]                    # the accelerations' share of F[k]
+            semi_active_coefficient(r, v, d_lo, d_hi, out=c_dem)
+            u = c_dem * v                       # Eq. 9 target force
+        if not all_valve:
+            lo, hi = d_lo * v, d_hi * v
+            u9 = np.minimum(np.maximum(r, np.minimum(lo, hi)), np.maximum(lo, hi))
+            u = np.where(is_valve, u, u9) if any_valve else u9
         if any_linear:
             u = np.where(linear, r, u)
         out[k] = u
         if any_valve:
-            cout[k], fout[k] = c, f
-            s[:, fs_, 0] = np.where(is_valve, f, u)
-            semi_active_coefficient(r, v, d_lo, d_hi, out=c_dem)
-            c = a_lag * (c - c_dem) + c_dem     # exact ZOH of the valve lag
-            np.clip(c, d_lo, d_hi, out=c)
+            cfout[k] = cf
+            s[:, fs_, 0] = f if all_valve else np.where(is_valve, f, u)
+            c -= c_dem                          # exact ZOH of the valve lag:
+            c *= a_lag                          # c[k+1] = a c[k] + (1 - a) c_dem[k]
+            c += c_dem
+            np.maximum(c, d_lo, out=c)          # rounding only
+            np.minimum(c, d_hi, out=c)
         else:
             s[:, fs_, 0] = u
         s[:, us_, 0] = u
@@ -319,7 +332,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     out = out.transpose(1, 2, 0)
     yout = yout.transpose(1, 2, 0)
     if any_valve:
-        cout, fout = cout.transpose(1, 2, 0), fout.transpose(1, 2, 0)
+        cout, fout = cfout[:, :, 0].transpose(1, 2, 0), cfout[:, :, 1].transpose(1, 2, 0)
     traces = []
     for b, case in enumerate(cases):
         nd = case.plant.n_devices
@@ -410,8 +423,8 @@ def iter_closed_loop(cases: Sequence[ClosedLoopCase], wheel_displacement: np.nda
     SimulationResult
         In the order of ``cases``; ``metadata`` holds the case labels, the controller
         record (``metadata["controller"]["semi_active"]``: the semi-active law's mode and
-        limits, see :meth:`railride.control.actuators.SemiActiveLaw.describe`, or ``None``), the response time, the
-        solver and package versions.
+        limits, :meth:`railride.control.actuators.SemiActiveLaw.describe`, or ``None``),
+        the response time, the solver and package versions.
     """
     w = _check_inputs(wheel_displacement, wheel_velocity)
     dt = 1.0 / fs_hz

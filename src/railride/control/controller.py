@@ -6,8 +6,9 @@ vector ``m[k]`` and returns the device commands ``u[k]`` to hold over the next i
     m[k] = [accelerations (sensor_names), vrel of each device (semi-active only)]
     r[k] = C xc[k] + Dy a[k]                      reference forces [N]
     u[k] = r[k]                                   full-active
-         = semi_active(r[k], vrel[k])             semi-active (seed Eq. 9 target force)
-    c_dem[k] = semi_active.coefficient(r[k], vrel[k])   semi-active, valve mode [N s/m]
+         = semi_active(r[k], vrel[k])             semi-active, force-lag mode (seed Eq. 9)
+         = c_dem[k] vrel[k]                       semi-active, valve mode (the same to
+    c_dem[k] = semi_active.coefficient(r[k], vrel[k])    rounding) [N], c_dem [N s/m]
     xc[k+1] = A xc[k] + By a[k] + Bu u[k]
 
 with ``a[k]`` the accelerations. Measurement vector, in this order:
@@ -29,9 +30,9 @@ Semi-active modes (:attr:`railride.control.actuators.SemiActiveLaw.lag`): in
 ``"force"`` mode the device is the force lag driven by ``u[k]``. In ``"valve"`` mode the
 device is a valve driven by the demanded coefficient ``c_dem[k]``
 (:attr:`Controller.demanded_coefficient`, held over the interval); its force is
-``c(t) vrel(t)``. The command ``u[k]`` is computed the same way in both modes and is
-what the observer's design model (lag on a force command) is fed, so the controller's
-own recursion is identical in both modes for the same measurements.
+``c(t) vrel(t)``. The command ``u[k]``, the Eq. 9 target force, is the same in both
+modes (to rounding) and is what the observer's design model (lag on a force command) is
+fed, so the controller's own recursion does not depend on the mode.
 """
 
 from __future__ import annotations
@@ -164,9 +165,12 @@ class Controller:
         a = m[:self._na]
         u = self._C @ self.state + self._Dy @ a
         if self._law is not None:
+            v = m[self._na:]
             if self._valve:
-                self._law.coefficient(u, m[self._na:], out=self.demanded_coefficient)
-            u = self._law(u, m[self._na:])
+                c = self._law.coefficient(u, v, out=self.demanded_coefficient)
+                u = c * v
+            else:
+                u = self._law(u, v)
         x = self._A @ self.state + self._By @ a
         if self._use_bu:
             x += self._Bu @ u

@@ -88,7 +88,8 @@ class ControlPlant:
 
     @classmethod
     def from_vehicle(cls, vehicle: Vehicle, scheme: str,
-                     response_time_s: float | None = None) -> "ControlPlant":
+                     response_time_s: float | None = None,
+                     carbody: str = "beam") -> "ControlPlant":
         """Plant of ``scheme`` for ``vehicle``.
 
         Parameters
@@ -99,9 +100,12 @@ class ControlPlant:
             One of :data:`MECHATRONIC_SCHEMES`.
         response_time_s
             Device response time T_r [s]; default the vehicle's ``actuator_response_time``.
+        carbody
+            Car body of the simplified model, ``"beam"`` or ``"fe"``
+            (:func:`railride.ninedof.parameters_from_vehicle`).
         """
         stage = stage_of(scheme)
-        params = parameters_from_vehicle(vehicle, scheme)
+        params = parameters_from_vehicle(vehicle, scheme, carbody)
         lag = lag_from_mechatronic(vehicle.mechatronic, response_time_s)
         semi = (SemiActiveLaw.from_mechatronic(vehicle.mechatronic)
                 if scheme.startswith("semi-active") else None)

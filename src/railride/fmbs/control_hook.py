@@ -9,6 +9,24 @@ the measurements of the state at ``t_k`` and returns one command per device, hel
 next sample. The device lag (seed Eq. 8, first-order, vehicle file's response time) is
 applied at every solver step (exact for the held command); ``lag=None`` switches it off.
 
+Semi-active valves: a controller whose ``semi_active`` attribute is a
+:class:`~railride.control.actuators.SemiActiveLaw` in valve mode (the default; ``lag`` =
+``"coefficient"``) also provides ``demanded_coefficient`` [N s/m] after each ``step``.
+Then the devices are dampers with a lagging valve
+(:class:`~railride.control.actuators.SemiActiveValve`): at every solver step the
+coefficient ``c`` is advanced exactly (ZOH, same lag) under the held demand and set as the
+*damping coefficient* of the device's two damper connectors (on top of their residual
+damping, ``split c`` each), so the solver itself evaluates ``F = c v_rel`` with the
+current velocity inside the implicit step: the device never pushes, ``F v_rel >= 0`` at
+every instant, and a large ``d_max`` on the light axle-box cannot destabilise the run as a
+force ``c v_rel`` computed from the previous step's state and held could (the price: the
+modified Newton's Jacobian no longer matches exactly, about 1.7 instead of 1 iteration per
+step, ~40 % more wall time than the force-lag mode). The records are ``damping_<d>`` (``c`` at the output times) [N s/m],
+``force_<d> = c v_rel`` at the same instants (``v_rel`` the ``vrel_<d>`` sensor) [N] and
+``cmd_<d>`` (the controller's Eq. 9 target force) [N]. A semi-active law in
+``"force"`` mode (seed Eq. 9 literal) and full-active controllers drive the lagged force as
+below. :attr:`ActuatorInput.mode` and :meth:`ActuatorInput.describe` say which ran.
+
 Devices and where their force acts (the 9-DOF model's labels and sign):
 
 * ``scheme="secondary"``: ``s1, s2``, between bogie frame and car body along the two
@@ -31,7 +49,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..control.actuators import DiscreteLag, FirstOrderLag, lag_from_mechatronic
+from ..control.actuators import (DiscreteLag, FirstOrderLag, SemiActiveLaw, SemiActiveValve,
+                                 lag_from_mechatronic)
 from ..errors import InputError
 from ..vehicle import Vehicle
 from .sensors import device_dampers
@@ -46,12 +65,20 @@ class ActuatorInput:
     Parameters
     ----------
     controller : object
-        ``step(np.ndarray) -> np.ndarray`` and ``dt_s`` [s] (see module docstring).
+        ``step(np.ndarray) -> np.ndarray`` and ``dt_s`` [s] (see module docstring); with a
+        ``semi_active`` law in valve mode also ``demanded_coefficient`` [N s/m].
     scheme : {"secondary", "primary"}
     lag : FirstOrderLag, "vehicle" or None
-        Device lag; ``"vehicle"`` (default) takes the vehicle file's response time.
+        Device lag (of the force, or of a valve's coefficient); ``"vehicle"`` (default)
+        takes the vehicle file's response time, ``None`` makes the device ideal.
     split : float
-        Share of a device's force carried by each of its two elements.
+        Share of a device's force (or damping coefficient) carried by each of its two
+        elements.
+
+    Attributes
+    ----------
+    semi_active : SemiActiveLaw or None
+        The controller's semi-active law (``None`` for a force actuator).
     """
 
     def __init__(self, controller: Any, scheme: str, lag: FirstOrderLag | str | None = "vehicle",
@@ -71,6 +98,43 @@ class ActuatorInput:
         self.devices = tuple(device_dampers(scheme))
         self.measurement_names = tuple(getattr(controller, "measurement_names",
                                                DEFAULT_MEASUREMENTS))
+        law = getattr(controller, "semi_active", None)
+        self.semi_active: SemiActiveLaw | None = law if isinstance(law, SemiActiveLaw) else None
+        if self.valve:
+            c = getattr(controller, "demanded_coefficient", None)
+            if c is None or np.shape(c) != (len(self.devices),):
+                raise InputError("a semi-active controller in valve mode must provide "
+                                 f"demanded_coefficient, one per device ({len(self.devices)}) "
+                                 "[N s/m]")
+
+    @property
+    def valve(self) -> bool:
+        """True if the devices are semi-active valves (lag on the damping coefficient)."""
+        return self.semi_active is not None and self.semi_active.is_valve
+
+    @property
+    def mode(self) -> str:
+        """``"valve"``, ``"force-lag (seed Eq. 9 literal)"`` or ``"active (force lag)"``."""
+        return self.semi_active.mode if self.semi_active is not None else "active (force lag)"
+
+    def describe(self, vehicle: Vehicle | None = None) -> dict[str, Any]:
+        """JSON-serialisable record of the devices (for result metadata).
+
+        Parameters
+        ----------
+        vehicle
+            Gives the response time when ``lag="vehicle"``.
+        """
+        lag = self.lag
+        if lag == "vehicle":
+            lag = lag_from_mechatronic(vehicle.mechatronic) if vehicle is not None else None
+            t_r: float | str | None = lag.time_constant_s if lag is not None else "vehicle"
+        else:
+            t_r = lag.time_constant_s if lag is not None else None
+        return {"scheme": self.scheme, "devices": list(self.devices), "mode": self.mode,
+                "semi_active": (self.semi_active.describe() if self.semi_active is not None
+                                else None),
+                "response_time_s": t_r, "controller_dt_s": self.dt_s, "split": self.split}
 
     def residual_damping(self, vehicle: Vehicle) -> float:
         """Per-element coefficient [N s/m] left where the devices replace the dampers."""
@@ -101,13 +165,26 @@ class _BoundActuators:
         lag = spec.lag
         if lag == "vehicle":
             lag = lag_from_mechatronic(model.vehicle.mechatronic)
-        self.lag = DiscreteLag(lag, step_s, len(spec.devices)) if lag is not None else None
-        self.command = np.zeros(len(spec.devices))
-        self.force = np.zeros(len(spec.devices))
+        nd = len(spec.devices)
+        self.command = np.zeros(nd)
+        self.force = np.zeros(nd)
         n_out = n_steps // output_every + 1
-        self.output_every = output_every
-        self.cmd_record = np.zeros((n_out, len(spec.devices)))
-        self.force_record = np.zeros((n_out, len(spec.devices)))
+        self.output_every, self.n_steps = output_every, n_steps
+        self.cmd_record = np.zeros((n_out, nd))
+        self.force_record = np.zeros((n_out, nd))
+        self.valve: SemiActiveValve | None = None
+        if spec.valve:
+            self.lag = None
+            self.valve = SemiActiveValve(spec.semi_active, lag, step_s, nd)
+            self.force = self.valve.force
+            self.residual = spec.residual_damping(model.vehicle)   # per element [N s/m]
+            self.damping = np.empty(nd)                           # per element [N s/m]
+            self.vrel = np.empty(nd)
+            self.vrel_readers = [self._reader(f"vrel_{d}", model, sensors) for d in spec.devices]
+            self.coef_record = np.zeros((n_out, nd))
+            self.coef_record[0] = self.valve.coefficient
+        else:
+            self.lag = DiscreteLag(lag, step_s, nd) if lag is not None else None
         if hasattr(spec.controller, "reset"):
             spec.controller.reset()
 
@@ -138,6 +215,12 @@ class _BoundActuators:
     def measurements(self) -> np.ndarray:
         return np.array([r() for r in self.readers])
 
+    def _read_vrel(self) -> np.ndarray:
+        """Device relative velocities of the current state [m/s] (into a buffer)."""
+        for d, r in enumerate(self.vrel_readers):
+            self.vrel[d] = r()
+        return self.vrel
+
     def __call__(self, n: int) -> None:
         """At the callback of the step ending at ``n h`` (state at ``(n-1) h``)."""
         k = n - 1
@@ -146,6 +229,11 @@ class _BoundActuators:
             if self.command.shape != self.force.shape:
                 raise InputError(f"controller returned {self.command.shape} forces; expected "
                                  f"{self.force.shape}: {', '.join(self.spec.devices)}")
+            if self.valve is not None:
+                self.valve.set_demand(self.spec.controller.demanded_coefficient)
+        if self.valve is not None:
+            self._valve_step(n)
+            return
         self.force = self.lag.step(self.command) if self.lag is not None else self.command
         f = -self.spec.split * self.force   # SpringDamper force: tension positive
         for d in range(len(self.force)):
@@ -156,10 +244,39 @@ class _BoundActuators:
             self.cmd_record[j] = self.command
             self.force_record[j] = self.force
 
+    def _valve_step(self, n: int) -> None:
+        """Valve mode: record ``F = c v_rel`` at ``t_(n-1)``, advance ``c`` over the step
+        and set it as the connectors' damping (in place on preallocated buffers)."""
+        valve, k, every = self.valve, n - 1, self.output_every
+        if k % every == 0:   # the coefficient of the step ending at t_k, the state at t_k
+            self.force_record[k // every] = valve.forces(self._read_vrel())
+        c = valve.step()
+        np.multiply(c, self.spec.split, out=self.damping)
+        self.damping += self.residual
+        set_par, el = self.mbs.SetObjectParameter, self.elements
+        for d in range(len(c)):
+            dd = float(self.damping[d])
+            set_par(el[2 * d], "damping", dd)
+            set_par(el[2 * d + 1], "damping", dd)
+        if n % every == 0:
+            j = n // every
+            self.cmd_record[j] = self.command
+            self.coef_record[j] = c
+
     def signals(self) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+        """Records ``cmd_<d>``, ``force_<d>`` [N] (and ``damping_<d>`` [N s/m] for valves).
+
+        Called after the run: in valve mode the force at the last output time, if that is
+        the end of the run, follows from the final state.
+        """
+        if self.valve is not None and self.n_steps % self.output_every == 0:
+            self.force_record[-1] = self.valve.forces(self._read_vrel())
         sig, units = {}, {}
         for d, dev in enumerate(self.spec.devices):
             sig[f"cmd_{dev}"] = self.cmd_record[:, d].copy()
             sig[f"force_{dev}"] = self.force_record[:, d].copy()
             units[f"cmd_{dev}"] = units[f"force_{dev}"] = "N"
+            if self.valve is not None:
+                sig[f"damping_{dev}"] = self.coef_record[:, d].copy()
+                units[f"damping_{dev}"] = "N s/m"
         return sig, units

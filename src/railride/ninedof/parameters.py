@@ -51,7 +51,7 @@ SCHEMES = (
 
 SHAPE_POINTS = ("secondary_front", "secondary_rear", "front", "centre", "rear")
 """Points where a car-body mode's vertical shape is given (front = over the front bogie)."""
-CARBODY_OPTIONS = ("beam", "fe")
+CARBODY_OPTIONS = ("beam", "fe", "rigid")
 DEFAULT_FMAX_HZ = 30.0
 """Highest FE mode of the FE-matched model [Hz] (the 3-D model keeps the same, seed S2.2)."""
 MIN_VERTICAL_SHARE = 1e-3
@@ -199,7 +199,8 @@ def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: 
         One of :data:`SCHEMES`. Mechatronic schemes keep only the residual passive damping
         in the suspension stage that carries the actuators / controlled dampers.
     carbody
-        ``"beam"`` (seed Eqs. 2-4) or ``"fe"`` (the FE body's modes, see module docstring).
+        ``"beam"`` (seed Eqs. 2-4), ``"fe"`` (the FE body's modes, see module docstring) or
+        ``"rigid"`` (no flexible modes: the partner of the rigid 3-D car body).
     fmax_hz
         Highest FE mode kept [Hz] (``fe`` only).
     basis
@@ -223,8 +224,10 @@ def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: 
     if carbody == "beam":
         modes = beam_modes(cb.length, lt, cb.first_bending_frequency, cb.first_bending_damping,
                            props.mass)
-    else:
+    elif carbody == "fe":
         modes = fe_modes(vehicle, fmax_hz, basis)
+    else:
+        modes = ()
     return NineDofParameters(
         Mc=props.mass,
         Jc=float(props.inertia[1, 1]),

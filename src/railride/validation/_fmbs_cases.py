@@ -46,13 +46,21 @@ def build_track(spec: dict[str, Any], length_m: float) -> Irregularity:
 
 def vehicle_variant(vehicle: Vehicle, carbody_mass: float = 1.0,
                     suspension: float = 1.0) -> Vehicle:
-    """The vehicle with the car-body mass and inertias scaled by ``carbody_mass`` and every
+    """The vehicle with every part of the car body's mass (shell density, distributed
+    masses, equipment, payload; hence its inertias) scaled by ``carbody_mass`` and every
     primary/secondary stiffness and damping coefficient scaled by ``suspension``."""
     cb = vehicle.carbody
-    cb = dataclasses.replace(cb, mass=cb.mass * carbody_mass,
-                             inertia_xx=cb.inertia_xx * carbody_mass,
-                             inertia_yy=cb.inertia_yy * carbody_mass,
-                             inertia_zz=cb.inertia_zz * carbody_mass)
+    f = carbody_mass
+
+    def heavier(items: tuple) -> tuple:
+        return tuple(dataclasses.replace(it, mass=it.mass * f) for it in items)
+
+    cb = dataclasses.replace(
+        cb, shell=dataclasses.replace(cb.shell, density=cb.shell.density * f),
+        distributed=heavier(cb.distributed), equipment=heavier(cb.equipment),
+        payload=dataclasses.replace(cb.payload, mass=cb.payload.mass * f),
+        **{k: getattr(cb, k) * f for k in ("mass", "inertia_xx", "inertia_yy", "inertia_zz")
+           if getattr(cb, k) is not None})
 
     def scaled(part: Any) -> Any:
         keys = [f.name for f in dataclasses.fields(part)
@@ -203,16 +211,23 @@ def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicl
 
 
 def run_ninedof_cases(common: dict[str, Any], speed_kmh: float, schemes: tuple[str, ...],
-                      controller: str, sf: float, history: bool) -> dict[str, dict[str, Any]]:
-    """The 9-DOF model on the same (vertical) track: passive and controlled schemes."""
+                      controller: str, sf: float, history: bool,
+                      carbody: str = "beam") -> dict[str, dict[str, Any]]:
+    """The simplified model on the same (vertical) track: passive and controlled schemes.
+
+    ``carbody`` selects the seed's Euler-beam car body or the FE-matched one; the controllers
+    are the same designs in both (made on the beam model, as the 3-D runs use).
+    """
     vehicle = vehicle_from_dict(common["vehicle"], "<validation>")
     fs = float(common["fs_hz"])
     wi, _ = _inputs(common, speed_kmh, vehicle, fs)
     out: dict[str, dict[str, Any]] = {}
     if "passive" in schemes:
-        res = simulate_passive(vehicle, wi.displacement, wi.velocity, fs, common["lead_in_s"])
+        res = simulate_passive(vehicle, wi.displacement, wi.velocity, fs, common["lead_in_s"],
+                               carbody=carbody)
         out["passive"] = summarise(res, (), history)
-    cases = [ClosedLoopCase(ControlPlant.from_vehicle(vehicle, s), design(common, s, controller, sf),
+    cases = [ClosedLoopCase(ControlPlant.from_vehicle(vehicle, s, carbody=carbody),
+                            design(common, s, controller, sf),
                             {"scheme": s}) for s in schemes if s != "passive"]
     names = ["acc_front", "acc_centre", "acc_rear"] + [f"force_{d}" for d in
                                                       ("s1", "s2", "p1", "p2", "p3", "p4")]

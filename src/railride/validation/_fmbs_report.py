@@ -55,12 +55,39 @@ def _baseline_table(result: dict[str, Any]) -> str:
 
 
 def _agreement_table(result: dict[str, Any]) -> str:
-    lines = ["| position | RMS band difference [dB] | max band difference [dB] | "
-             "3-D peaks [Hz] | 9-DOF peaks [Hz] |", "|---|---|---|---|---|"]
-    for pos, a in result["agreement"].items():
-        pa = ", ".join(f"{f:.2f}" for f, _ in a["peaks_a"])
-        pb = ", ".join(f"{f:.2f}" for f, _ in a["peaks_b"])
-        lines.append(f"| {pos} | {a['rms_db']:.2f} | {a['max_abs_db']:.2f} | {pa} | {pb} |")
+    lines = ["| simplified model | position | RMS band difference [dB] | max band difference "
+             "[dB] | 3-D peaks [Hz] | simplified peaks [Hz] |", "|---|---|---|---|---|---|"]
+    matched = f"FE-matched ({result.get('ninedof_fe_carbody', 'fe')})"
+    for name, key in (("seed's Euler beam", "agreement"), (matched, "agreement_fe")):
+        for pos, a in result.get(key, {}).items():
+            pa = ", ".join(f"{f:.2f}" for f, _ in a["peaks_a"])
+            pb = ", ".join(f"{f:.2f}" for f, _ in a["peaks_b"])
+            lines.append(f"| {name} | {pos} | {a['rms_db']:.2f} | {a['max_abs_db']:.2f} | {pa} | "
+                         f"{pb} |")
+    return "\n".join(lines)
+
+
+def _differences_table(result: dict[str, Any]) -> str:
+    d = result.get("model_differences")
+    if not d:
+        return ""
+    lines = ["| quantity | 3-D | beam model | FE-matched model |", "|---|---|---|---|"]
+    for key, unit in (("mass_kg", "kg"), ("pitch_inertia_kgm2", "kg m²")):
+        v = d[key]
+        lines.append(f"| {key.split('_kg')[0].replace('_', ' ')} [{unit}] | {v['fmbs']:.5g} | "
+                     f"{v['ninedof']:.5g} | {v['ninedof_fe']:.5g} |")
+    n = d["n_flexible_modes"]
+    lines.append(f"| flexible modes (all) | FE, up to 30 Hz | {n['ninedof']} | {n['ninedof_fe']} |")
+    for name in ("ninedof", "ninedof_fe"):
+        modes = "; ".join(f"{m['f_hz']:.2f} Hz {m['label']} (zeta {m['damping_ratio']:.3f})"
+                          for m in d["modes_below_15hz"][name])
+        lines.append(f"| modes below 15 Hz, {name} | | {modes if name == 'ninedof' else ''} | "
+                     f"{modes if name == 'ninedof_fe' else ''} |")
+    lines.append("")
+    lines.append("Vertical damping per bogie / per wheelset [N s/m], the same in all models: "
+                 + "; ".join(f"{s} {v['secondary_per_bogie_n_s_m']:.0f} / "
+                             f"{v['primary_per_wheelset_n_s_m']:.0f}"
+                             for s, v in d["damping_both_models"].items()) + ".")
     return "\n".join(lines)
 
 
@@ -103,8 +130,19 @@ def findings(result: dict[str, Any]) -> list[str]:
     out = []
     fm, nd = result["fmbs"], result["ninedof"]
     agr = result["agreement_below_15hz"]
-    out.append(f"Below 15 Hz the passive 3-D and 9-DOF spectra differ by {agr['front']:.1f} dB "
-               f"(front) and {agr['centre']:.1f} dB (centre) RMS over one-third-octave bands.")
+    out.append(f"Below 15 Hz the passive 3-D and the seed's beam-model spectra differ by "
+               f"{agr['front']:.1f} dB (front) and {agr['centre']:.1f} dB (centre) RMS over "
+               "one-third-octave bands.")
+    if "agreement_below_15hz_fe" in result:
+        fe = result["agreement_below_15hz_fe"]
+        nfe = result["ninedof_fe"]["passive"]
+        out.append(f"Against the FE-matched simplified model (same mass build-up, FE modes and "
+                   f"damping as the 3-D car) they differ by {fe['front']:.1f} dB (front) and "
+                   f"{fe['centre']:.1f} dB (centre); its passive Wk RMS is "
+                   f"{_f(_rms(nfe, 'front'))} / {_f(_rms(nfe, 'centre'))} m/s². What remains "
+                   "between the beam model and the 3-D car is the car body's flexibility: three "
+                   "Euler-beam modes against the FE body's modes (see the table of model "
+                   "differences).")
     out.append(f"Passive Wk RMS: 3-D {_f(_rms(fm['passive'], 'front'))} / "
                f"{_f(_rms(fm['passive'], 'centre'))} m/s², 9-DOF "
                f"{_f(_rms(nd['passive'], 'front'))} / {_f(_rms(nd['passive'], 'centre'))} m/s² "
@@ -145,6 +183,7 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "Wk RMS [m/s²]: the baseline a mechatronic stage starts from.", "",
             _baseline_table(result), "",
             "## Agreement of the passive models below 15 Hz", "", _agreement_table(result), "",
+            "## What differs between the models", "", _differences_table(result), "",
             "## Speed sweep, 3-D model (Wk RMS front / centre [m/s²])", "", _sweep_table(result),
             "", "## Robustness (controllers designed on the nominal 9-DOF model)", "",
             _robust_table(result), "", "## Figures", "",

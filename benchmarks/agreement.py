@@ -1,0 +1,80 @@
+"""Passive 3-D model against the simplified models: one-third-octave agreement below 15 Hz.
+
+Runs the passive 3-D vehicle (rigid and FFRF car body) and the simplified vertical model
+with the seed's beam car body, the FE-matched one and the rigid one on the same vertical
+track, and prints the RMS band difference [dB] (0.5-15 Hz, front and centre) and Wk RMS
+of every pair as JSON. Options: ``--duration-s``, ``--speed-kmh``, ``--vehicle FILE``,
+``--rigid-only``, ``--variant KEY=VALUE`` (e.g. ``secondary.traction_link_bushing_stiffness=1``
+to see what one element does; dotted keys of the vehicle file, numbers only).
+
+    python benchmarks/agreement.py --duration-s 30
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+
+import numpy as np
+
+from railride.validation import _fmbs_cases as work
+from railride.validation.agreement import compare_spectra
+from railride.vehicle import load_vehicle, vehicle_from_dict
+
+
+def _with(vehicle, assignments):
+    d = vehicle.to_dict()
+    for a in assignments:
+        key, value = a.split("=", 1)
+        *path, last = key.split(".")
+        t = d
+        for p in path:
+            t = t[p]
+        t[last] = float(value)
+    return vehicle_from_dict(d, "<variant>")
+
+
+def _db(rec_a: dict, rec_b: dict) -> dict:
+    pa, pb = rec_a["psd"], rec_b["psd"]
+    f = np.asarray(pa["f_hz"])
+    return {p: round(compare_spectra(f, np.asarray(pa[p]),
+                                     np.interp(f, pb["f_hz"], pb[p])).rms_db, 3)
+            for p in ("front", "centre")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration-s", type=float, default=30.0)
+    ap.add_argument("--speed-kmh", type=float, default=120.0)
+    ap.add_argument("--vehicle", default=None)
+    ap.add_argument("--rigid-only", action="store_true")
+    ap.add_argument("--variant", action="append", default=[])
+    args = ap.parse_args()
+    vehicle = _with(load_vehicle(args.vehicle), args.variant)
+    common = {"vehicle": vehicle.to_dict(),
+              "track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
+              "lead_in_s": 5.0, "duration_s": args.duration_s, "fs_hz": 1000.0,
+              "fmbs_step_s": 1e-3, "design_speed_kmh": args.speed_kmh,
+              "actuator_f_high_hz": {"secondary": 10.0, "primary": 10.0}}
+    out = {"duration_s": args.duration_s, "speed_kmh": args.speed_kmh,
+           "variant": args.variant, "pairs": {}}
+    simplified = {c: work.run_ninedof_cases(common, args.speed_kmh, ("passive",), "hinf", 1.0,
+                                            False, carbody=c)["passive"]
+                  for c in ("beam", "fe", "rigid")}
+    for flexible in ((False,) if args.rigid_only else (False, True)):
+        t0 = time.perf_counter()
+        rec = work.run_fmbs_case({"common": {**common, "flexible": flexible},
+                                  "scheme": "passive", "speed_kmh": args.speed_kmh})
+        name = "fmbs_flexible" if flexible else "fmbs_rigid"
+        out[name] = {"rms_wk": rec["rms_wk"], "wall_s": round(time.perf_counter() - t0, 1)}
+        partners = ("fe", "beam") if flexible else ("rigid",)
+        for c in partners:
+            out["pairs"][f"{name} vs {c}"] = _db(rec, simplified[c])
+    out["simplified_rms_wk"] = {c: r["rms_wk"] for c, r in simplified.items()}
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
