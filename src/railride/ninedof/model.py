@@ -40,6 +40,10 @@ from .parameters import NineDofParameters
 RIGID_COORDINATES = ("Zc", "theta_c", "Zt1", "theta_t1", "Zt2", "theta_t2")
 RIGID_LABELS = ("car-body bounce", "car-body pitch", "bogie 1 bounce", "bogie 1 pitch",
                 "bogie 2 bounce", "bogie 2 pitch")
+LONGITUDINAL_COORDINATES = ("Xc", "Xt1", "Xt2", "Xw1", "Xw2", "Xw3", "Xw4")
+LONGITUDINAL_LABELS = ("car-body longitudinal", "bogie 1 longitudinal", "bogie 2 longitudinal",
+                       "wheelset 1 longitudinal", "wheelset 2 longitudinal",
+                       "wheelset 3 longitudinal", "wheelset 4 longitudinal")
 #: Coordinates of the seed's 9-DOF model (beam car body with three bending modes).
 COORDINATES = RIGID_COORDINATES + ("q1", "q2", "q3")
 TRACK_INPUTS = tuple(f"z_w{i}" for i in range(1, 5)) + tuple(f"dz_w{i}" for i in range(1, 5))
@@ -122,12 +126,14 @@ class NineDofModel:
     @property
     def coordinates(self) -> tuple[str, ...]:
         """Names of the generalised coordinates."""
-        return RIGID_COORDINATES + tuple(f"q{i + 1}" for i in range(self.params.n_bending))
+        lon = LONGITUDINAL_COORDINATES if self.params.longitudinal is not None else ()
+        return RIGID_COORDINATES + tuple(f"q{i + 1}" for i in range(self.params.n_bending)) + lon
 
     @property
     def coordinate_labels(self) -> tuple[str, ...]:
         """Descriptions of the generalised coordinates (mode labels for the car body)."""
-        return RIGID_LABELS + tuple(m.label for m in self.params.modes)
+        lon = LONGITUDINAL_LABELS if self.params.longitudinal is not None else ()
+        return RIGID_LABELS + tuple(m.label for m in self.params.modes) + lon
 
     @classmethod
     def from_parameters(cls, p: NineDofParameters, control_stage: str | None = None) -> "NineDofModel":
@@ -136,7 +142,8 @@ class NineDofModel:
             raise InputError(f"control_stage must be 'secondary', 'primary' or None, got "
                              f"{control_stage!r}")
         nb = p.n_bending
-        n = len(RIGID_COORDINATES) + nb
+        lon = p.longitudinal
+        n = len(RIGID_COORDINATES) + nb + (len(LONGITUDINAL_COORDINATES) if lon else 0)
         shape = np.array([m.shape for m in p.modes]).reshape(nb, 5).T  # (5 points, nb)
         s_front, s_rear, y_front, y_centre, y_rear = shape
 
@@ -161,9 +168,14 @@ class NineDofModel:
         C = G.T @ (c[:, None] * G)
         omega = 2 * np.pi * p.bending_frequencies_hz
         mm = np.array([m.modal_mass for m in p.modes])
-        K[6:, 6:] += np.diag(mm * omega**2)
-        C[6:, 6:] += np.diag(2 * p.bending_damping * omega * mm)
+        modal = slice(6, 6 + nb)
+        K[modal, modal] += np.diag(mm * omega**2)
+        C[modal, modal] += np.diag(2 * p.bending_damping * omega * mm)
         M = np.diag([p.Mc, p.Jc + p.Mc * p.xc ** 2, p.Mt, p.Jt, p.Mt, p.Jt] + list(mm))
+        if lon is not None:
+            M = np.diag(list(np.diag(M)) + [p.Mc, p.Mt, p.Mt] + [lon.wheelset_mass] * 4)
+            k_lon, c_lon = _longitudinal_matrices(p, n)
+            K, C = K + k_lon, C + c_lon
         M[0, 1] = M[1, 0] = p.Mc * p.xc  # static moment of an off-centre centre of gravity
         # Track: primary stroke e = g.q + z_w, force -k g e on q.
         Gp = np.array(g_pri)                             # (4, 9)
@@ -222,3 +234,50 @@ class NineDofModel:
         Dm = np.vstack([np.array(acc_D), stroke_D, vrel_D])
         states = self.coordinates + tuple(f"d{c}" for c in self.coordinates)
         return LinearSystem(A, B, Cm, Dm, states, TRACK_INPUTS + self.control_names, OUTPUTS)
+
+
+def _longitudinal_matrices(p: NineDofParameters, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stiffness and damping of the longitudinal elements (see ``parameters.Longitudinal``).
+
+    A point at height z moves longitudinally by ``X - (z - z_ref) theta`` on a body whose
+    reference (CoG) height is ``z_ref`` (nose-up pitch positive), plus the FE modes'
+    longitudinal shape on the car body. Strokes are (lower body minus upper body).
+    """
+    lon = p.longitudinal
+    nb = p.n_bending
+    i_x = 6 + nb                      # Xc, Xt1, Xt2, Xw1..4
+
+    def body(z: float, k_shape: int) -> np.ndarray:
+        g = np.zeros(n)
+        g[i_x], g[1] = 1.0, -(z - lon.z_carbody)
+        g[6:6 + nb] = [m.shape_x[k_shape] for m in p.modes]
+        return g
+
+    def bogie(b: int, z: float) -> np.ndarray:
+        g = np.zeros(n)
+        g[i_x + 1 + b], g[3 + 2 * b] = 1.0, -(z - lon.z_bogie)
+        return g
+
+    def wheelset(w: int) -> np.ndarray:
+        g = np.zeros(n)
+        g[i_x + 3 + w] = 1.0
+        return g
+
+    rows, k = [], []
+    for b in (0, 1):
+        rows.append(bogie(b, lon.z_link) - body(lon.z_link, b))
+        k.append(lon.k_link)
+        rows.append(bogie(b, lon.z_air_bogie) - body(lon.z_air_body, 2 + b))
+        k.append(2 * lon.k_air)
+        for w in (2 * b, 2 * b + 1):
+            rows.append(wheelset(w) - bogie(b, lon.z_primary_spring))
+            k.append(2 * lon.k_primary_spring)
+            rows.append(wheelset(w) - bogie(b, lon.z_rod))
+            k.append(2 * lon.k_rod)
+    g = np.array(rows)
+    K = g.T @ (np.array(k)[:, None] * g)
+    C = np.zeros((n, n))
+    for w in range(4):
+        K[i_x + 3 + w, i_x + 3 + w] += lon.anchor_stiffness
+        C[i_x + 3 + w, i_x + 3 + w] += lon.anchor_damping
+    return K, C

@@ -71,6 +71,9 @@ class CarbodyMode:
         mass-normalised FE modes)
     shape : vertical displacement per unit modal coordinate at :data:`SHAPE_POINTS` [m/m]
     label : name of the mode
+    shape_x : longitudinal displacement per unit modal coordinate at the traction-link body
+        pin (front, rear) and at the air springs' body ends (front, rear) [m/m], used by
+        the longitudinal coupling (:class:`Longitudinal`); zero for the beam
     """
 
     f_hz: float
@@ -78,11 +81,73 @@ class CarbodyMode:
     modal_mass: float
     shape: tuple[float, float, float, float, float]
     label: str
+    shape_x: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
 
     def to_dict(self) -> dict:
         return {"f_hz": self.f_hz, "damping_ratio": self.damping_ratio, "label": self.label,
                 "modal_mass": self.modal_mass,
                 "shape": dict(zip(SHAPE_POINTS, self.shape))}
+
+
+@dataclass(frozen=True)
+class Longitudinal:
+    """Longitudinal (pitch-plane) coupling of the matched simplified model.
+
+    The traction links, the air springs' shear stiffness and the primary springs and
+    traction rods act longitudinally at heights away from the bodies' pitch axes, so they
+    couple car-body pitch (and, through the floor's longitudinal motion in a bending mode,
+    car-body bending) with bogie pitch. The model adds the longitudinal coordinates of the
+    car body (at its CoG height), the two bogies and the four wheelsets. A wheelset rolls:
+    its longitudinal inertia is ``m_w + 2 m_axlebox + I_spin / r^2`` (the stiff creep
+    makes wheel and spin move together below a few tens of Hz); a weak anchor to the track
+    frame (:data:`ANCHOR_HZ`) keeps the free longitudinal translation of the whole vehicle
+    off zero frequency, as the 3-D model's eigen-analysis does.
+
+    Heights in m above rail; stiffnesses per element in N/m; mass in kg.
+    """
+
+    z_carbody: float
+    z_bogie: float
+    z_link: float
+    x_link_offset: float
+    k_link: float
+    z_air_bogie: float
+    z_air_body: float
+    k_air: float
+    z_primary_spring: float
+    k_primary_spring: float
+    z_rod: float
+    k_rod: float
+    wheelset_mass: float
+    anchor_stiffness: float
+    anchor_damping: float
+
+
+ANCHOR_HZ = 0.05
+"""Frequency of the vehicle's longitudinal rigid-body mode on the weak track anchor [Hz]."""
+
+
+def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
+    """The longitudinal elements of ``vehicle`` at the 3-D model's positions
+    (:mod:`railride.fmbs.geometry`)."""
+    from ..carbody_fe.buildup import carbody_mass_properties
+    from ..fmbs import geometry as g3
+
+    ws, ab, sec, pri = vehicle.wheelset, vehicle.axlebox, vehicle.secondary, vehicle.primary
+    m_w = ws.mass + 2 * ab.mass + (ws.inertia_yy + 2 * ab.inertia_yy) / ws.wheel_radius ** 2
+    k_anchor = vehicle.total_mass * (2 * np.pi * ANCHOR_HZ) ** 2 / 4
+    c_anchor = 2 * 0.7 * np.sqrt(k_anchor * vehicle.total_mass / 4)
+    return Longitudinal(
+        z_carbody=float(carbody_mass_properties(vehicle).cog[2]),
+        z_bogie=vehicle.bogie.cog_height, z_link=g3.TRACTION_LINK_HEIGHT,
+        x_link_offset=-g3.TRACTION_LINK_LENGTH, k_link=sec.traction_link_bushing_stiffness,
+        z_air_bogie=sec.air_spring_height,
+        z_air_body=vehicle.carbody.shell.floor_height_above_rail,
+        k_air=sec.air_spring_stiffness_x,
+        z_primary_spring=ws.wheel_radius + g3.PRIMARY_SPRING_HEIGHT_ABOVE_AXLE,
+        k_primary_spring=pri.spring_stiffness_x, z_rod=ws.wheel_radius,
+        k_rod=pri.traction_rod_stiffness, wheelset_mass=float(m_w),
+        anchor_stiffness=float(k_anchor), anchor_damping=float(c_anchor))
 
 
 @dataclass(frozen=True)
@@ -98,8 +163,9 @@ class NineDofParameters:
     Kp, Cp : primary stiffness [N/m] and damping [N s/m] per wheelset
     Ks, Cs : secondary stiffness [N/m] and damping [N s/m] per bogie
     modes : flexible car-body modes
-    carbody : ``"beam"`` or ``"fe"`` (where the modes come from)
+    carbody : ``"beam"``, ``"fe"`` or ``"rigid"`` (where the modes come from)
     xc : x of the car body's centre of gravity [m]
+    longitudinal : longitudinal coupling (:class:`Longitudinal`), or None (seed's model)
     """
 
     Mc: float
@@ -116,6 +182,7 @@ class NineDofParameters:
     modes: tuple[CarbodyMode, ...]
     carbody: str = "beam"
     xc: float = 0.0
+    longitudinal: Longitudinal | None = None
 
     @property
     def n_bending(self) -> int:
@@ -134,8 +201,11 @@ class NineDofParameters:
 
     def to_dict(self) -> dict:
         """Values with the names of the seed's nomenclature (for JSON output)."""
-        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "modes"}
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+             if f.name not in ("modes", "longitudinal")}
         d["carbody_modes"] = [m.to_dict() for m in self.modes]
+        d["longitudinal"] = (dataclasses.asdict(self.longitudinal)
+                             if self.longitudinal is not None else None)
         return d
 
 
@@ -178,12 +248,48 @@ def fe_modes(vehicle: Vehicle, fmax_hz: float = DEFAULT_FMAX_HZ,
     shapes = np.array([mean_z("secondary_front_left", "secondary_front_right"),
                        mean_z("secondary_rear_left", "secondary_rear_right"),
                        mean_z("sensor_front"), mean_z("sensor_centre"), mean_z("sensor_rear")])
+    shapes_x = _longitudinal_shapes(vehicle, b)
     keep = np.flatnonzero(np.asarray(b.frequencies) <= fmax_hz)
     peak = np.abs(shapes[:, keep]).max(axis=0) if keep.size else np.zeros(0)
     visible = keep[peak >= MIN_VERTICAL_SHARE * (peak.max() if peak.size else 0.0)]
     return tuple(CarbodyMode(float(b.frequencies[k]), float(b.damping[k]),
                              float(b.modal_mass[k]), tuple(float(v) for v in shapes[:, k]),
-                             str(b.labels[k])) for k in visible)
+                             str(b.labels[k]), tuple(float(v) for v in shapes_x[:, k]))
+                 for k in visible)
+
+
+def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
+    """(4, n) x-displacements of the FE modes at the link pins and air-spring body ends.
+
+    As in the 3-D model (:mod:`railride.fmbs.flexible`), each bogie's secondary elements act
+    on a rigid bolster held by the floor patches over the two air springs and over the
+    traction pin; the pin's motion is the rigid-body fit of the three patch means.
+    """
+    from ..carbody_fe.buildup import rigid_fit
+    from ..fmbs import flexible as f3, geometry as g3
+
+    nodes = np.asarray(b.nodes)
+    modes = np.asarray(b.modes)
+    zf = vehicle.carbody.shell.floor_height_above_rail
+    floor = np.flatnonzero(np.abs(nodes[:, 2] - zf) < 1e-6)
+    ys = vehicle.secondary.air_spring_semi_spacing
+    out = []
+    pins, airs = [], []
+    for xb in (vehicle.bogie.semi_base, -vehicle.bogie.semi_base):
+        pts = [(xb, ys), (xb, -ys), (xb + f3.BOLSTER_PIN_OFFSET, 0.0)]
+        patches = []
+        for px, py in pts:
+            d = np.hypot(nodes[floor, 0] - px, nodes[floor, 1] - py)
+            sel = floor[d <= f3.PATCH_RADIUS]
+            patches.append(sel if sel.size else floor[[np.argmin(d)]])
+        centres = np.array([nodes[p].mean(axis=0) for p in patches])
+        disp = np.stack([modes[p].mean(axis=0) for p in patches])      # (3, 3, n)
+        pin = np.array([xb - g3.TRACTION_LINK_LENGTH, 0.0, g3.TRACTION_LINK_HEIGHT])
+        fit = rigid_fit(centres, pin)                                    # (6, 9)
+        pins.append(fit[0] @ disp.reshape(9, -1))
+        airs.append(0.5 * (disp[0, 0] + disp[1, 0]))
+    out = np.array([pins[0], pins[1], airs[0], airs[1]])
+    return out
 
 
 def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: str = "beam",
@@ -228,6 +334,7 @@ def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: 
         modes = fe_modes(vehicle, fmax_hz, basis)
     else:
         modes = ()
+    longitudinal = None if carbody == "beam" else longitudinal_from_vehicle(vehicle)
     return NineDofParameters(
         Mc=props.mass,
         Jc=float(props.inertia[1, 1]),
@@ -243,4 +350,5 @@ def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: 
         modes=modes,
         carbody=carbody,
         xc=float(props.cog[0]),
+        longitudinal=longitudinal,
     )
