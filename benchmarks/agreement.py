@@ -5,7 +5,8 @@ with the seed's beam car body, the FE-matched one and the rigid one on the same 
 track, and prints the RMS band difference [dB] (0.5-15 Hz, front and centre) and Wk RMS
 of every pair as JSON. Options: ``--duration-s``, ``--speed-kmh``, ``--vehicle FILE``,
 ``--rigid-only``, ``--variant KEY=VALUE`` (e.g. ``secondary.traction_link_bushing_stiffness=1``
-to see what one element does; dotted keys of the vehicle file, numbers only).
+to see what one element does; dotted keys of the vehicle file, numbers, or ``none`` to
+drop an optional check such as ``carbody.mass``).
 
     python benchmarks/agreement.py --duration-s 30
 """
@@ -32,7 +33,8 @@ def _with(vehicle, assignments):
         t = d
         for p in path:
             t = t[p]
-        t[last] = float(value)
+        t[last] = None if value == "none" else int(value) if value.lstrip("-").isdigit() \
+            else float(value)
     return vehicle_from_dict(d, "<variant>")
 
 

@@ -77,6 +77,43 @@ class CarbodyShell:
 
 
 REGION_NAMES = ("floor", "side", "roof", "end")
+MESH_UNITS = ("m", "mm")
+
+
+@dataclass(frozen=True)
+class MeshSection:
+    """Shell section of the cells of one set/group of a user's FE deck."""
+
+    set: str = field(metadata={"check": "name"})
+    thickness: float = _pos("m")
+    bending_thickness: float = _pos("m")
+    youngs_modulus: float = _pos("Pa")
+    poisson: float = field(metadata={"check": "poisson", "unit": "-"})
+    density: float = _pos("kg/m^3")
+
+
+@dataclass(frozen=True)
+class CarbodyMesh:
+    """The user's own FE car body, replacing the parametric shell's geometry.
+
+    ``file`` (relative paths are relative to the vehicle file): an FE deck meshio reads
+    (Abaqus .inp, Nastran .bdf, Gmsh .msh, VTK/VTU), with one section per cell set/group,
+    or a surface mesh trimesh reads (STL, OBJ, PLY, ...) with one section named ``"*"``.
+    Coordinates in ``units``, vehicle axes (x forward from the body centre, y left, z up
+    from top of rail) after adding ``offset`` [m]. Every suspension and sensor attachment
+    needs a mesh node within ``attach_tolerance`` [m] of its position. The shell table's
+    ``width``, ``height`` and ``floor_height_above_rail`` still give the floor and roof
+    heights the equipment and the suspension attach to; its thickness, material and opening
+    keys are not used with a mesh.
+    """
+
+    file: str = field(metadata={"check": "name"})
+    units: str = field(metadata={"choices": MESH_UNITS})
+    offset_x: float = field(metadata={"unit": "m"})
+    offset_y: float = field(metadata={"unit": "m"})
+    offset_z: float = field(metadata={"unit": "m"})
+    attach_tolerance: float = _pos("m")
+    sections: tuple[MeshSection, ...]
 ATTACHMENTS = ("floor", "roof")
 
 
@@ -148,6 +185,7 @@ class Carbody:
     equipment: tuple[EquipmentItem, ...]
     payload: Payload
     mass: float | None = field(default=None, metadata={**_POS, "unit": "kg"})
+    mesh: CarbodyMesh | None = None
     inertia_xx: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
     inertia_yy: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
     inertia_zz: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
@@ -389,6 +427,7 @@ def vehicle_from_dict(data: dict[str, Any], where: str = "<dict>") -> Vehicle:
     if not isinstance(name, str) or not name.strip():
         raise InputError(f"{where}: key 'name' must be a non-empty string")
     parts = {key: _parse_table(cls, data[key], where, key) for key, cls in _TABLES.items()}
+    parts["carbody"] = _resolve_mesh(parts["carbody"], where)
     vehicle = Vehicle(schema=schema, name=name, source=where, **parts)
     _check_geometry(vehicle, where)
     _check_build_up(vehicle, where)
@@ -415,6 +454,19 @@ def _check_build_up(vehicle: Vehicle, where: str) -> None:
                 f"distributed masses, equipment, payload) gives {value:.6g} "
                 f"({100 * (value / stated - 1):+.1f} %, more than "
                 f"{100 * BUILD_UP_TOLERANCE:g} %): fix the build-up or remove the key")
+
+
+def _resolve_mesh(cb: Carbody, where: str) -> Carbody:
+    """The mesh file relative to the vehicle file; a missing file is an error."""
+    if cb.mesh is None:
+        return cb
+    path = Path(cb.mesh.file)
+    if not path.is_absolute() and Path(where).exists():
+        path = Path(where).parent / path
+    if not path.is_file():
+        raise InputError(f"{where}: carbody.mesh.file = {cb.mesh.file!r}: file not found "
+                         f"(looked for {path})")
+    return dataclasses.replace(cb, mesh=dataclasses.replace(cb.mesh, file=str(path)))
 
 
 def _check_keys(table: Any, expected: set[str], where: str, prefix: str,

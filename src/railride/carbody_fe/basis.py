@@ -141,6 +141,12 @@ def cache_key(vehicle: object, mesh_size: float, n_modes: int) -> str:
         "mesh_size": float(mesh_size), "n_modes": int(n_modes),
         "algorithm": ALGORITHM_VERSION,
     }
+    mesh = getattr(vehicle.carbody, "mesh", None)  # type: ignore[attr-defined]
+    if mesh is not None:   # the user's FE file: its content, not only its name
+        try:
+            payload["mesh_sha256"] = hashlib.sha256(Path(mesh.file).read_bytes()).hexdigest()
+        except OSError:
+            payload["mesh_sha256"] = None
     text = json.dumps(payload, sort_keys=True, default=float)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 

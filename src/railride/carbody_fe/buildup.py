@@ -265,8 +265,9 @@ def equip_shell(shell: ShellModel, carbody: Any, floor_z: float, roof_z: float,
         c = (w[:, None] * bare.nodes).sum(0)
         parts.append(MassPart(name, "payload" if name == "payload" else f"distributed ({region})",
                               mass, tuple(float(v) for v in c)))
-    on = {"floor": np.flatnonzero(np.abs(shell.nodes[:, 2] - floor_z) < 1e-6),
-          "roof": np.flatnonzero(np.abs(shell.nodes[:, 2] - roof_z) < 1e-6)}
+    tol = 1e-3  # m, as carbody.SURFACE_TOLERANCE
+    on = {"floor": np.flatnonzero(np.abs(shell.nodes[:, 2] - floor_z) < tol),
+          "roof": np.flatnonzero(np.abs(shell.nodes[:, 2] - roof_z) < tol)}
     items = sorted(carbody.equipment, key=lambda it: it.mount_frequency == 0.0)  # resilient 1st
     extra_nodes, atts = [], []
     for k, it in enumerate(items):

@@ -21,12 +21,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from .assembly import ShellModel
+from ..errors import InputError
 from .geometry import CarbodyGeometry, carbody_mesh
 from .buildup import CarbodyMassProperties, EquippedShell, equip_shell
 from .modal import ModalResult, free_free_modes
 
 __all__ = ["CarbodyModel", "build_carbody", "build_carbody_from_parts", "nearest_node",
-           "nodes_within"]
+           "nodes_within", "user_shell", "SURFACE_TOLERANCE"]
+
+SURFACE_TOLERANCE = 1e-3
+"""Nodes within this distance [m] of the floor (roof) height belong to the floor (roof)."""
+SURFACE_MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf")
+"""Surface-mesh formats read with trimesh (one section ``"*"``); others go to meshio."""
 
 DEFAULT_MESH_SIZE = 0.2  # m; first vertical bending within 1.2 % of the h = 0.1 m mesh
 
@@ -115,11 +121,14 @@ def build_carbody_from_parts(carbody: object, semi_base: float, air_spring_semi_
                              interface_radius: float = 0.25) -> CarbodyModel:
     """:func:`build_carbody` from the car-body table and the two suspension positions [m]."""
     geom = CarbodyGeometry.from_parts(carbody, semi_base, air_spring_semi_spacing)
-    shell = carbody_mesh(geom, mesh_size)
+    mesh = getattr(carbody, "mesh", None)
+    shell = carbody_mesh(geom, mesh_size) if mesh is None else user_shell(mesh)
+    zf = geom.floor_z
+    floor = np.flatnonzero(np.abs(shell.nodes[:, 2] - zf) < SURFACE_TOLERANCE)
+    if mesh is not None:
+        _check_attachments(shell.nodes, floor, zf, semi_base, air_spring_semi_spacing, mesh)
     equipped = equip_shell(shell, carbody, geom.floor_z, geom.roof_z)
     nodes = equipped.model.nodes
-    zf = geom.floor_z
-    floor = np.flatnonzero(np.abs(nodes[:equipped.n_shell_nodes, 2] - zf) < 1e-6)
     sets: list[tuple[str, tuple[int, ...]]] = []
     for xname, x in (("front", semi_base), ("rear", -semi_base)):
         for yname, y in (("left", air_spring_semi_spacing), ("right", -air_spring_semi_spacing)):
@@ -129,3 +138,55 @@ def build_carbody_from_parts(carbody: object, semi_base: float, air_spring_semi_
                     ("sensor_rear", -semi_base)):
         sets.append((name, (nearest_node(nodes, (x, 0.0, zf), floor),)))
     return CarbodyModel(equipped, geom, tuple(sets), mesh_size)
+
+
+def user_shell(mesh: object) -> ShellModel:
+    """The shell of a vehicle file's ``[carbody.mesh]`` (:class:`railride.vehicle.CarbodyMesh`)."""
+    from pathlib import Path
+
+    from .deck import ShellSection, load_shell_deck
+    from .usermesh import load_surface_mesh
+
+    m = mesh
+    offset = np.array([m.offset_x, m.offset_y, m.offset_z])  # type: ignore[attr-defined]
+    if Path(m.file).suffix.lower() in SURFACE_MESH_SUFFIXES:  # type: ignore[attr-defined]
+        secs = m.sections  # type: ignore[attr-defined]
+        if len(secs) != 1 or secs[0].set != "*":
+            raise InputError(f"{m.file}: a surface mesh takes exactly one section with set = "
+                             "\"*\" (carbody.mesh.sections)")
+        s = secs[0]
+        base = load_surface_mesh(m.file, s.thickness, s.youngs_modulus, s.density, s.poisson,
+                                 m.units)  # type: ignore[attr-defined]
+        return ShellModel(base.nodes + offset, base.triangles, base.thickness,
+                          base.youngs_modulus, base.poisson, base.density, s.bending_thickness,
+                          0, ("*",))
+    sections = {s.set: ShellSection(thickness=s.thickness, bending_thickness=s.bending_thickness,
+                                    youngs_modulus=s.youngs_modulus, poisson=s.poisson,
+                                    density=s.density)
+                for s in m.sections}  # type: ignore[attr-defined]
+    return load_shell_deck(m.file, sections, m.units, offset)  # type: ignore[attr-defined]
+
+
+def _check_attachments(nodes: np.ndarray, floor: np.ndarray, zf: float, lt: float, ys: float,
+                       mesh: object) -> None:
+    """Every suspension and sensor position needs a floor node within the tolerance."""
+    from ..fmbs.flexible import BOLSTER_PIN_OFFSET
+
+    where = f"{mesh.file} (carbody.mesh)"  # type: ignore[attr-defined]
+    tol = mesh.attach_tolerance  # type: ignore[attr-defined]
+    if floor.size == 0:
+        raise InputError(f"{where}: no mesh node at the floor height z = {zf} m "
+                         "(carbody.shell.floor_height_above_rail; check offset_z and units)")
+    points = {}
+    for name, x in (("front", lt), ("rear", -lt)):
+        points[f"air spring {name} left"] = (x, ys)
+        points[f"air spring {name} right"] = (x, -ys)
+        points[f"traction pin {name}"] = (x + BOLSTER_PIN_OFFSET, 0.0)
+        points[f"sensor {name}"] = (x, 0.0)
+    points["sensor centre"] = (0.0, 0.0)
+    p = nodes[floor]
+    for name, (x, y) in points.items():
+        d = float(np.min(np.hypot(p[:, 0] - x, p[:, 1] - y)))
+        if d > tol:
+            raise InputError(f"{where}: no floor node within attach_tolerance = {tol} m of the "
+                             f"{name} at x = {x:g}, y = {y:g} m (nearest {d:.3f} m)")

@@ -37,8 +37,9 @@ Devices and where their force acts (the 9-DOF model's labels and sign):
 A positive force pushes the upper body (car body, resp. bogie frame) up. Each device's force
 is shared equally by the left and right element (``split = 0.5``, so the sum equals the
 9-DOF force) and enters as the ``force`` of those damper connectors, whose passive
-coefficient is replaced by the vehicle file's residual damping (per bogie / per wheelset,
-half on each side). A zero-force controller therefore equals the passive vehicle with those
+coefficient is replaced by what the stage keeps (:meth:`railride.vehicle.Vehicle.
+vertical_damping`: in the secondary stage the dampers go and the residual damping sits on the
+air springs; in the primary stage half the per-wheelset residual on each damper). A zero-force controller therefore equals the passive vehicle with those
 dampers set to the residual damping (tested).
 """
 
@@ -137,10 +138,12 @@ class ActuatorInput:
                 "response_time_s": t_r, "controller_dt_s": self.dt_s, "split": self.split}
 
     def residual_damping(self, vehicle: Vehicle) -> float:
-        """Per-element coefficient [N s/m] left where the devices replace the dampers."""
-        m = vehicle.mechatronic
-        return 0.5 * (m.residual_damping_secondary if self.scheme == "secondary"
-                      else m.residual_damping_primary)
+        """Passive coefficient [N s/m] left on each device's damper connector
+        (:meth:`railride.vehicle.Vehicle.vertical_damping`: 0 in the secondary stage, whose
+        residual damping sits on the air springs; half the per-wheelset value in the
+        primary stage)."""
+        d = vehicle.vertical_damping(self.scheme)
+        return d.secondary_damper if self.scheme == "secondary" else d.primary_damper
 
     def bind(self, mbs, model, sensors, step_s: float, n_steps: int, output_every: int
              ) -> "_BoundActuators":

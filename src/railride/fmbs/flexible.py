@@ -103,7 +103,7 @@ class FlexibleCarbody:
         self.mass = float(mass.sum())
         self.cog = (mass[:, None] * nodes).sum(axis=0) / self.mass
         self.floor_z = float(vehicle.carbody.shell.floor_height_above_rail)
-        self.floor = np.flatnonzero(np.abs(nodes[:, 2] - self.floor_z) < 1e-6)
+        self.floor = np.flatnonzero(np.abs(nodes[:, 2] - self.floor_z) < 1e-3)
         if self.floor.size == 0:
             raise InputError("the car-body mesh has no nodes at floor level "
                              f"{self.floor_z} m (carbody.shell.floor_height_above_rail)")

@@ -342,6 +342,9 @@ class FmbsVehicle:
             + self.carbody.mass,
             "carbody": self.carbody.description(),
             "n_flexible_modes": self.carbody.n_flexible_modes,
+            "vertical_damping_per_element_ns_per_m": dataclasses.asdict(self.damping),
+            "actuators": (None if self.actuators is None
+                          else self.actuators.describe(self.vehicle)),
             "speed_ms": self.speed_ms,
             "solver": self.settings.to_dict(),
             "contact_model": {

@@ -140,9 +140,10 @@ def findings(result: dict[str, Any]) -> list[str]:
                    f"damping as the 3-D car) they differ by {fe['front']:.1f} dB (front) and "
                    f"{fe['centre']:.1f} dB (centre); its passive Wk RMS is "
                    f"{_f(_rms(nfe, 'front'))} / {_f(_rms(nfe, 'centre'))} m/s². What remains "
-                   "between the beam model and the 3-D car is the car body's flexibility: three "
-                   "Euler-beam modes against the FE body's modes (see the table of model "
-                   "differences).")
+                   "between the seed's beam model and the 3-D car is the car body's flexibility "
+                   "(three Euler-beam modes against the FE body's modes) and the longitudinal "
+                   "coupling through the traction links, which the beam model lacks and the "
+                   "matched model has (see the table of model differences and docs/carbody.md).")
     out.append(f"Passive Wk RMS: 3-D {_f(_rms(fm['passive'], 'front'))} / "
                f"{_f(_rms(fm['passive'], 'centre'))} m/s², 9-DOF "
                f"{_f(_rms(nd['passive'], 'front'))} / {_f(_rms(nd['passive'], 'centre'))} m/s² "
