@@ -311,10 +311,13 @@ class Vehicle:
         return (lt + lw, lt - lw, -lt + lw, -lt - lw)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict of all values (for result metadata)."""
+        """Plain nested dict of all values, JSON-normalised (arrays as lists), for result
+        metadata and case keys: a dict equals its own JSON round trip."""
+        import json
+
         d = dataclasses.asdict(self)
         d.pop("source", None)
-        return d
+        return json.loads(json.dumps(d))
 
 
 @dataclass(frozen=True)

@@ -22,16 +22,50 @@ def test_basis_contents(basis_and_dir):
     assert b.n_modes == 10
     np.testing.assert_allclose(b.modal_mass, 1.0, rtol=1e-9)  # mass-normalised
     np.testing.assert_allclose(b.modal_stiffness, (2 * np.pi * b.frequencies) ** 2, rtol=1e-6)
-    np.testing.assert_allclose(b.mass, 34250.0, rtol=1e-6)
-    # seed Eq. 4 damping: zeta proportional to frequency, 2 % at the first vertical bending
+    # The basis carries the built-up car body at its mesh: the shell's own mass plus every
+    # distributed mass and equipment item, exactly (tare: no payload), which meets the
+    # file's stated mass (seed Table A) within the 2 % build-up check.
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
+    v = load_vehicle()
+    props = carbody_mass_properties(v, mesh_size=0.4)
+    np.testing.assert_allclose(b.mass, props.mass, rtol=1e-9)
+    shell = [p.mass for p in props.parts if p.kind == "structure"]
+    assert len(shell) == 1 and 3000.0 < shell[0] < 10000.0
+    non_structural = sum(d.mass for d in v.carbody.distributed) + sum(
+        e.mass for e in v.carbody.equipment)
+    assert not v.carbody.payload.included
+    np.testing.assert_allclose(b.mass - shell[0], non_structural, rtol=1e-9)
+    np.testing.assert_allclose(b.mass, v.carbody.mass, rtol=0.02)
+    # Damping by modal strain energy: the structure's share gets seed Eq. 4 (zeta
+    # proportional to frequency, 2 % at the first vertical bending), the resiliently mounted
+    # items' share their mount damping (8-10 %, above Eq. 4 below 30 Hz): each mode lies
+    # between the two, and the modes of the mounted items themselves near their mounts'.
     i = b.labels.index("1st vertical bending")
-    np.testing.assert_allclose(b.damping[i], 0.02)
-    np.testing.assert_allclose(b.damping / b.frequencies, 0.02 / b.frequencies[i])
+    eq4 = 0.02 * b.frequencies / b.frequencies[i]
+    mounts = [e.mount_damping for e in v.carbody.equipment if e.mount_frequency > 0]
+    assert np.all(b.damping >= eq4 * (1 - 1e-9)) and np.all(b.damping <= max(mounts))
+    on_mounts = [k for k, lab in enumerate(b.labels) if lab.endswith("on its mounts")]
+    assert on_mounts and np.all(b.damping[on_mounts] > 1.4 * eq4[on_mounts])
     with pytest.raises(ValueError):
         b.modes[0, 0, 0] = 1.0  # read-only
     with pytest.raises(dataclasses.FrozenInstanceError):
         b.key = "x"  # type: ignore[misc]
     assert len(b.interface("secondary_front_left")) >= 1
+
+
+def test_rigidly_mounted_equipment_gives_eq4_damping(tmp_path):
+    # All equipment rigid: no mount strain energy, so pure seed Eq. 4 in every mode.
+    v = load_vehicle()
+    rigid = tuple(dataclasses.replace(e, mount_frequency=0.0, mount_damping=0.0)
+                  for e in v.carbody.equipment)
+    v = dataclasses.replace(v, carbody=dataclasses.replace(v.carbody, equipment=rigid))
+    b = modal_basis(v, n_modes=6, mesh_size=0.4, cache_dir=tmp_path)
+    assert not any(lab.endswith("on its mounts") for lab in b.labels)
+    i = b.labels.index("1st vertical bending")
+    np.testing.assert_allclose(b.damping[i], v.carbody.first_bending_damping)
+    np.testing.assert_allclose(b.damping / b.frequencies,
+                               v.carbody.first_bending_damping / b.frequencies[i])
 
 
 def test_cache_hit_and_key(basis_and_dir):
@@ -42,7 +76,10 @@ def test_cache_hit_and_key(basis_and_dir):
     np.testing.assert_array_equal(again.modes, b.modes)
     assert again.interfaces == b.interfaces and again.labels == b.labels
     v = load_vehicle()
-    v2 = dataclasses.replace(v, carbody=dataclasses.replace(v.carbody, mass=30000.0))
+    heavier = (dataclasses.replace(v.carbody.distributed[0],
+                                   mass=v.carbody.distributed[0].mass + 100.0),)
+    v2 = dataclasses.replace(v, carbody=dataclasses.replace(
+        v.carbody, distributed=heavier + v.carbody.distributed[1:]))   # a build-up change
     assert cache_key(v2, 0.4, 10) != b.key
     assert cache_key(v, 0.4, 11) != b.key
     assert not list(d.glob("*.tmp*"))  # atomic write left no temporary file

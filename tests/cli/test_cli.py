@@ -39,8 +39,20 @@ def test_ninedof_json_schema(tmp_path, capsys):
     assert data["speed_kmh"] == 120
     assert data["seed"] == 3
     assert {"f_hz", "zeta", "label"} <= set(data["eigen"][0])
-    for name in ("Mc", "Jc", "Lc", "Lt", "Mt", "Jt", "Lw", "Kp", "Cp", "Ks", "Cs", "f1_hz", "xi1"):
-        assert name in data["parameters"]
+    par = data["parameters"]
+    for name in ("Mc", "Jc", "Lc", "Lt", "Mt", "Jt", "Lw", "Kp", "Cp", "Ks", "Cs", "carbody",
+                 "xc", "carbody_modes"):
+        assert name in par
+    # default: the seed's beam car body, its first bending mode from the vehicle file
+    from railride.vehicle import load_vehicle
+
+    cb = load_vehicle().carbody
+    assert par["carbody"] == "beam" and len(par["carbody_modes"]) == 3
+    first = par["carbody_modes"][0]
+    assert {"f_hz", "damping_ratio", "label", "modal_mass", "shape"} <= set(first)
+    assert first["f_hz"] == pytest.approx(cb.first_bending_frequency)
+    assert first["damping_ratio"] == pytest.approx(cb.first_bending_damping)
+    assert first["modal_mass"] == pytest.approx(par["Mc"])
     assert "numpy" in data["versions"] and "fs_hz" in data["solver"]
     assert (plots / "psd_centre.png").stat().st_size > 1000
 

@@ -33,3 +33,72 @@ def sine_fit(t, y, f_hz):
     a = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
     c, *_ = np.linalg.lstsq(a, y, rcond=None)
     return float(np.hypot(c[0], c[1])), float(np.arctan2(c[1], c[0]))
+
+
+def lever_rule_wheelset_loads(vehicle, body_mass, body_cog_x, mass_at_bogies=0.0):
+    """Static load of each wheelset (both wheels) [N], front first, in closed form.
+
+    The car body (``body_mass`` [kg], centre of gravity at ``body_cog_x`` [m]) rests on the
+    two bogies at x = +-Lt: the lever rule splits its weight (statically determinate). Each
+    bogie's share, its frame and ``mass_at_bogies`` [kg] (a mass above each bogie centre, as
+    the flexible body's bolsters) go half to each of its wheelsets, which add their own
+    weight and their two axle-boxes'.
+    """
+    from railride.fmbs.assembly import GRAVITY
+
+    lt = vehicle.bogie.semi_base
+    body = body_mass * GRAVITY
+    share = (body * (lt + body_cog_x) / (2 * lt), body * (lt - body_cog_x) / (2 * lt))
+    unsprung = (vehicle.wheelset.mass + 2 * vehicle.axlebox.mass) * GRAVITY
+    return np.array([(share[b] + (vehicle.bogie.mass + mass_at_bogies) * GRAVITY) / 2
+                     + unsprung for b in (0, 0, 1, 1)])
+
+
+def roll_moments(fm, loads):
+    """Moments about the track centreline (x axis at rail level) in the current state [N m]:
+    of the wheel loads, ``sum N y_wheel``, and of the weights, ``sum m g y_cog``.
+
+    In static equilibrium they are equal (the other contact forces are lateral and act at
+    one height, summing to zero). Positions are the deformed ones, so the lateral shift of
+    the centres of gravity as the bodies roll on their springs is included.
+    """
+    import exudyn as exu
+
+    from railride.fmbs.assembly import GRAVITY
+    from railride.fmbs.flexible import BOLSTER_MASS, FlexibleCarbody
+
+    mbs, model, v = fm.mbs, fm.model, fm.vehicle
+    pos = exu.OutputVariableType.Position
+
+    def y(node):
+        return float(mbs.GetNodeOutput(node, pos)[1])
+
+    weights = [(y(n), v.bogie.mass) for n in model.bogie_nodes]
+    weights += [(y(n), v.wheelset.mass) for n in model.wheelset_nodes]
+    weights += [(y(n), v.axlebox.mass) for n in model.axlebox_nodes.values()]
+    cb = fm.carbody
+    if isinstance(cb, FlexibleCarbody):
+        m = np.asarray(cb.basis.nodal_mass, dtype=float)
+        p = np.array([mbs.GetObjectOutputSuperElement(cb.body, pos, i) for i in range(len(m))])
+        weights.append((float(m @ p[:, 1] / m.sum()), float(m.sum())))
+        weights += [(y(n), BOLSTER_MASS) for n in cb.node_numbers[2:]]
+    else:
+        weights.append((y(cb.node_numbers[0]), cb.mass))
+    of_weights = GRAVITY * sum(yy * mm for yy, mm in weights)
+    b = v.wheelset.contact_semi_distance
+    of_loads = 0.0
+    for tag, load in loads.items():
+        side = 1.0 if tag.endswith("L") else -1.0
+        of_loads += load * (side * b + y(model.wheelset_nodes[int(tag[:-1]) - 1]))
+    return of_loads, of_weights
+
+
+def centreline_vehicle(vehicle):
+    """The vehicle with every car-body equipment item moved to y = 0: the same masses and
+    the same longitudinal centre of gravity, the centre of gravity on the centreline (the
+    default build-up has it a few mm to the left), so the car is left/right symmetric."""
+    import dataclasses
+
+    cb = vehicle.carbody
+    items = tuple(dataclasses.replace(e, y=0.0) for e in cb.equipment)
+    return dataclasses.replace(vehicle, carbody=dataclasses.replace(cb, equipment=items))

@@ -38,13 +38,15 @@ def inputs(vehicle, speed):
 
 
 def test_zero_force_controller_equals_passive_without_dampers(vehicle, inputs):
-    # With the dampers replaced by the residual damping (vehicle file, per bogie) and a
-    # controller that asks for nothing, the car is the passive car with those dampers.
+    # With the dampers replaced by the residual damping (Vehicle.vertical_damping: the
+    # dampers go, the air springs keep the residual) and a controller that asks for nothing,
+    # the car is the passive car with that damping.
     ctrl = ConstantController([0.0, 0.0], dt_s=0.004)
     act = ActuatorInput(ctrl, "secondary", lag=None)
     with_hook = simulate_inputs(vehicle, inputs, lead_in_s=1.0, actuators=act)
-    fm = FmbsVehicle(vehicle, inputs.speed_ms, damper_coefficients={
-        "secondary": vehicle.mechatronic.residual_damping_secondary / 2})
+    residual = vehicle.vertical_damping("active-secondary")
+    assert residual.per_bogie == vehicle.mechatronic.residual_damping_secondary
+    fm = FmbsVehicle(vehicle, inputs.speed_ms, stage_damping=residual)
     passive = fm.run(RailInputs.from_wheel_inputs(inputs, fm.model, 2e-3).with_ramp(0.4), 1.0)
     for name in ("acc_front", "acc_centre", "acc_bogie1", "vrel_s2"):
         np.testing.assert_allclose(with_hook[name], passive[name], rtol=0, atol=1e-9)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from railride.fmbs import FmbsVehicle
@@ -39,6 +41,18 @@ def test_vertical_modes_match_the_ninedof_model(modes, vehicle):
         m3, m9 = _find(modes, label3), ref[label9]
         assert m3.f_hz == pytest.approx(m9.f_hz, rel=0.02)
         assert m3.zeta == pytest.approx(m9.zeta, rel=0.05)
-    bogie_pitch = [m for m in modes if "pitch" in m.label and "bogie" in m.label]
-    assert bogie_pitch and bogie_pitch[0].f_hz == pytest.approx(
-        ref["bogie pitch (both bogies, uncoupled)"].f_hz, rel=0.03)
+    # Bogie pitch: the seed's model has only the vertical primary springs, omega^2 =
+    # 2 Kp Lw^2 / Jt. The 3-D bogie also pitches against the longitudinal elements (secondary
+    # traction link, 10 MN/m; primary rods and spring shear) acting at heights off its CoG,
+    # which stiffen it: above that closed form, and equal (within 3 %) to the matched
+    # simplified model that has the same longitudinal coupling (``carbody="rigid"``, the
+    # rigid 3-D body's partner).
+    p = parameters_from_vehicle(vehicle)
+    closed = math.sqrt(2 * p.Kp * p.Lw ** 2 / p.Jt) / (2 * math.pi)
+    assert ref["bogie pitch (both bogies, uncoupled)"].f_hz == pytest.approx(closed, rel=1e-9)
+    matched = {m.label: m for m in eigenmodes(NineDofModel.from_parameters(
+        parameters_from_vehicle(vehicle, carbody="rigid")))}
+    for label in ("bogie pitch (in phase)", "bogie pitch (anti-phase)"):
+        m3 = _find(modes, label)
+        assert m3.f_hz > closed
+        assert m3.f_hz == pytest.approx(matched[label].f_hz, rel=0.03)

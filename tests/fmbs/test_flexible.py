@@ -10,7 +10,7 @@ from railride.fmbs import FmbsVehicle, simulate_inputs
 from railride.fmbs.assembly import GRAVITY
 from railride.fmbs.eigen import eigenmodes_3d
 
-from fmbs_helpers import harmonic_inputs
+from fmbs_helpers import harmonic_inputs, lever_rule_wheelset_loads, roll_moments
 
 carbody_basis = pytest.importorskip("railride.carbody_fe.basis")
 
@@ -26,8 +26,25 @@ def test_flexible_statics(flexible):
     fm, loads = flexible
     weight = fm.metadata()["vehicle_mass_kg"] * GRAVITY
     assert sum(loads.values()) == pytest.approx(weight, rel=1e-9)
-    for tag, load in loads.items():
-        assert load == pytest.approx(weight / 8, rel=0.005), tag
+    # The FE body carries the build-up's mass at its CoG (off-centre in x and y); each
+    # wheelset its lever-rule share (the bolsters sit over the bogie centres), the left/right
+    # split balances the weights' moment about the track centreline.
+    from railride.carbody_fe.buildup import carbody_mass_properties
+    from railride.fmbs.flexible import BOLSTER_MASS
+
+    props = carbody_mass_properties(fm.vehicle)
+    assert fm.carbody.fe_mass == pytest.approx(props.mass, rel=1e-9)
+    np.testing.assert_allclose(fm.carbody.cog, props.cog, atol=1e-6)
+    expected = lever_rule_wheelset_loads(fm.vehicle, fm.carbody.fe_mass, fm.carbody.cog[0],
+                                         mass_at_bogies=BOLSTER_MASS)
+    for i in range(4):
+        pair = loads[f"{i + 1}L"] + loads[f"{i + 1}R"]
+        assert pair == pytest.approx(expected[i], rel=1e-3), i + 1
+        for side in "LR":
+            assert loads[f"{i + 1}{side}"] == pytest.approx(expected[i] / 2, rel=0.02)
+    of_loads, of_weights = roll_moments(fm, loads)
+    scale = weight * fm.vehicle.wheelset.contact_semi_distance   # full-scale moment
+    assert abs(of_loads - of_weights) < 1e-3 * scale
     assert 0 < fm.carbody.n_flexible_modes <= 30
     assert np.all(fm.carbody.basis.frequencies <= 30.0)
 

@@ -7,24 +7,29 @@ import pytest
 
 from railride.fmbs import FmbsVehicle, RailInputs, SolverSettings, simulate_inputs
 
-from fmbs_helpers import harmonic_inputs, sine_fit
+from fmbs_helpers import centreline_vehicle, harmonic_inputs, sine_fit
 
 
 def test_wider_gauge_lowers_the_wheelsets(vehicle, speed):
     # Both rails 2 mm outwards: each wheel contacts the cone 2 mm further out, so its
     # rolling radius, and the axle height, drop by lambda * 2 mm (equivalent cone).
-    fm = FmbsVehicle(vehicle, speed)
+    # On the car with its CoG on the centreline (the default build-up's is 7 mm to the
+    # left: unequal left/right wheel loads make the gauge input asymmetric); changes from
+    # the static state on nominal rails.
+    fm = FmbsVehicle(centreline_vehicle(vehicle), speed)
     half = 2e-3
     z = np.zeros((2, 8))
-    y = np.tile(np.array([half, -half] * 4), (2, 1))
     sl = np.array([1.0, -1.0] * 4) * vehicle.wheelset.equivalent_conicity
+    fm.static_equilibrium(RailInputs(fm.settings.step_s, z, z, z, z, sl))
+    q0 = np.asarray(fm.mbs.systemData.GetODE2Coordinates()).copy()
+    y = np.tile(np.array([half, -half] * 4), (2, 1))
     fm.static_equilibrium(RailInputs(fm.settings.step_s, z, y, z, z, sl))
-    q = np.asarray(fm.mbs.systemData.GetODE2Coordinates())
+    dq = np.asarray(fm.mbs.systemData.GetODE2Coordinates()) - q0
     lam = vehicle.wheelset.equivalent_conicity
     for node in fm.model.wheelset_nodes:
         i = fm.mbs.GetNodeODE2Index(node)
-        assert q[i + 2] == pytest.approx(-lam * half, rel=0.01)
-        assert abs(q[i + 1]) < 1e-7      # symmetric: no lateral shift
+        assert dq[i + 2] == pytest.approx(-lam * half, rel=0.01)
+        assert abs(dq[i + 1]) < 1e-7     # symmetric: no lateral shift
 
 
 def test_wheelsets_follow_a_long_alignment_wave(vehicle, speed):

@@ -11,7 +11,8 @@ from railride.fmbs.assembly import GRAVITY
 from railride.ninedof import NineDofModel, frequency_response, parameters_from_vehicle
 from railride.results import SimulationResult
 
-from fmbs_helpers import harmonic_inputs, sine_fit
+from fmbs_helpers import (centreline_vehicle, harmonic_inputs, lever_rule_wheelset_loads,
+                          roll_moments, sine_fit)
 
 
 @pytest.fixture(scope="module")
@@ -22,12 +23,28 @@ def settled(vehicle, speed):
 
 
 def test_wheel_loads_equal_weight_share(settled, vehicle):
+    # The built-up car body's centre of gravity is off-centre (x and y): each wheelset
+    # carries its lever-rule share (closed form, from the build-up's mass and CoG), the
+    # left/right split balances the weights' moment about the track centreline.
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
     fm, loads = settled
-    share = vehicle.total_mass * GRAVITY / 8     # symmetric car: the weight over 8 wheels
+    props = carbody_mass_properties(vehicle)
     assert len(loads) == 8
-    for tag, load in loads.items():
-        assert load == pytest.approx(share, rel=0.005), tag
+    expected = lever_rule_wheelset_loads(vehicle, props.mass, props.cog[0])
+    assert expected[0] < expected[3]   # CoG behind mid-length: the rear wheelsets carry more
+    for i in range(4):
+        pair = loads[f"{i + 1}L"] + loads[f"{i + 1}R"]
+        assert pair == pytest.approx(expected[i], rel=1e-4), i + 1
+        for side in "LR":                # each wheel near half its wheelset's load
+            assert loads[f"{i + 1}{side}"] == pytest.approx(expected[i] / 2, rel=0.02)
     assert sum(loads.values()) == pytest.approx(vehicle.total_mass * GRAVITY, rel=1e-9)
+    # the built-in car is balanced left/right to 0.15 mm; whatever offset there is, the
+    # wheel loads' moment about the centreline balances the weights' within 0.2 % of the
+    # full-scale moment (total weight x contact semi-distance)
+    of_loads, of_weights = roll_moments(fm, loads)
+    scale = vehicle.total_mass * GRAVITY * vehicle.wheelset.contact_semi_distance
+    assert abs(of_loads - of_weights) < 2e-3 * scale
 
 
 def test_preloads_put_equilibrium_at_nominal_geometry(settled):
@@ -37,7 +54,20 @@ def test_preloads_put_equilibrium_at_nominal_geometry(settled):
     assert fm.static_displacement() < 1e-4
 
 
-def test_perfect_track_gives_no_dynamic_response(vehicle, speed):
+def test_preloads_carry_an_off_centre_cog_x(vehicle, speed):
+    # The same car with its CoG on the centreline (x still off-centre, -0.24 m): the
+    # lever-rule preloads put the equilibrium at the nominal geometry.
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
+    sym = centreline_vehicle(vehicle)
+    cog = carbody_mass_properties(sym).cog
+    assert abs(cog[1]) < 1e-9 and abs(cog[0]) > 0.1
+    fm = FmbsVehicle(sym, speed)
+    fm.static_equilibrium()
+    assert fm.static_displacement() < 1e-4
+
+
+def test_perfect_track_gives_no_dynamic_response(settled, vehicle, speed):
     # track-following frame: nothing but the nominal motion, so nothing moves
     fm = FmbsVehicle(vehicle, speed)
     n = 250
@@ -46,8 +76,11 @@ def test_perfect_track_gives_no_dynamic_response(vehicle, speed):
     for name in ("acc_front", "acc_centre", "acc_rear", "acc_bogie1", "acc_lat_centre",
                  "vrel_s1", "vrel_p3"):
         assert np.max(np.abs(res[name])) < 1e-6, name
-    share = vehicle.total_mass * GRAVITY / 8
-    assert np.max(np.abs(res["wheel_load_2R"] - share)) < 1e-3 * share
+    # the wheel load stays at its static value (lever-rule share: see the test above)
+    static = settled[1]["2R"]
+    assert static == pytest.approx(lever_rule_wheelset_loads(
+        vehicle, fm.carbody.mass, fm.carbody.cog[0])[1] / 2, rel=0.02)
+    assert np.max(np.abs(res["wheel_load_2R"] - static)) < 1e-3 * static
     assert res.metadata["contact"]["lost"] is False
 
 
@@ -91,6 +124,17 @@ def test_bounce_response_matches_ninedof(bounce_run, vehicle):
         expected = abs(h[row, :4].sum() + jw * h[row, 4:8].sum()) * 2e-3
         amp, _ = sine_fit(t, r[name][keep], f)
         assert amp == pytest.approx(expected, rel=0.03), name
-    # symmetric input: no lateral motion, equal left/right wheel loads
+
+
+def test_symmetric_input_on_a_symmetric_car_stays_vertical(vehicle, speed):
+    # The default build-up's CoG is 7 mm left of the centreline, which couples bounce into
+    # roll and sway; on the same car with its CoG on the centreline, a symmetric (in-phase,
+    # left = right) input gives no lateral motion and equal left/right wheel loads.
+    st = SolverSettings()
+    sym = centreline_vehicle(vehicle)
+    wi = harmonic_inputs(sym, speed, 0.8, 2e-3, duration_s=9.0, step_s=st.step_s)
+    r = simulate_inputs(sym, wi, lead_in_s=4.0, settings=st)
+    keep = r.time_s >= 6.0
+    assert np.max(np.abs(r["acc_centre"][keep])) > 0.02        # it does bounce
     assert np.max(np.abs(r["acc_lat_centre"][keep])) < 1e-3 * np.max(np.abs(r["acc_centre"]))
     np.testing.assert_allclose(r["wheel_load_1L"], r["wheel_load_1R"], rtol=1e-4)

@@ -36,32 +36,52 @@ def test_static_deflection_equals_weight_over_stiffness(params):
     m = NineDofModel.from_parameters(params)
     q = np.linalg.solve(m.K, m.gravity_load(G))
     p = params
-    # Each air-spring pair carries half the body; each wheelset half of (half body + frame).
-    z_bogie = -(p.Mc * G / 2 + p.Mt * G) / (2 * p.Kp)
-    z_body = z_bogie - p.Mc * G / 2 / p.Ks
-    assert q[2] == pytest.approx(z_bogie, rel=1e-10)
-    assert q[4] == pytest.approx(z_bogie, rel=1e-10)
-    # The body's bounce coordinate also carries the bending deflection at the bogies.
+    # The body rests on two air-spring pairs: statically determinate, so the lever rule
+    # with the build-up's centre of gravity at x = xc splits its weight between the bogies
+    # (front bogie at +Lt); each wheelset carries half of (its bogie's share + frame).
+    f_sec = p.Mc * G / 2 * np.array([1 + p.xc / p.Lt, 1 - p.xc / p.Lt])
+    assert p.xc != 0.0  # the build-up's CoG is off-centre: the split is really tested
+    z_bogie = -(f_sec + p.Mt * G) / (2 * p.Kp)
+    z_body = z_bogie - f_sec / p.Ks           # car body over the front and rear bogie
+    assert q[2] == pytest.approx(z_bogie[0], rel=1e-10)
+    assert q[4] == pytest.approx(z_bogie[1], rel=1e-10)
+    # The body's rigid coordinates also carry the bending deflection at the bogies.
     y1 = np.array([bending_shape(p.Lc / 2 + p.Lt, b, p.Lc) for b in BETA_L])
     y2 = np.array([bending_shape(p.Lc / 2 - p.Lt, b, p.Lc) for b in BETA_L])
     omega = 2 * np.pi * p.bending_frequencies_hz
-    # Eq. 3 statics with Fs1 = Fs2 = Mc g / 2 (the 4-digit beta L of Eq. 2 make the shapes
-    # symmetric only to ~1e-4, hence the tolerance).
-    q_bend = p.Mc * G / 2 * (y1 + y2) / (p.Mc * omega**2)
-    np.testing.assert_allclose(q[6:], q_bend, rtol=1e-3, atol=1e-8)
-    assert q[0] + y1 @ q[6:] == pytest.approx(z_body, rel=1e-6)
-    assert abs(q[1]) < 1e-7 and abs(q[3]) < 1e-15  # body pitch: same 1e-4 asymmetry
-    # Static wheel loads (primary spring forces) add up to the sprung weight.
+    # Eq. 3 statics: modal force of the two air-spring forces (modal mass Mc).
+    q_bend = (f_sec[0] * y1 + f_sec[1] * y2) / (p.Mc * omega**2)
+    np.testing.assert_allclose(q[6:], q_bend, rtol=1e-6, atol=1e-12)
+    assert q[0] + p.Lt * q[1] + y1 @ q[6:] == pytest.approx(z_body[0], rel=1e-6)
+    assert q[0] - p.Lt * q[1] + y2 @ q[6:] == pytest.approx(z_body[1], rel=1e-6)
+    assert abs(q[3]) < 1e-15 and abs(q[5]) < 1e-15  # bogie frames stay level
+    # Static wheel loads (primary spring forces) add up to the sprung weight, per bogie too.
     strokes = m.stroke_rows @ q
     assert np.sum(p.Kp * strokes[2:]) == pytest.approx((p.Mc + 2 * p.Mt) * G, rel=1e-12)
+    assert p.Kp * (strokes[2] + strokes[3]) == pytest.approx(f_sec[0] + p.Mt * G, rel=1e-10)
+
+
+def test_mass_and_cog_come_from_build_up(params):
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
+    props = carbody_mass_properties(load_vehicle())
+    assert params.Mc == pytest.approx(props.mass, rel=1e-12)
+    assert params.Jc == pytest.approx(props.inertia[1, 1], rel=1e-12)
+    assert params.xc == pytest.approx(props.cog[0], rel=1e-12)
+    # The build-up meets the file's stated (Table A) mass within its 2 % check.
+    assert params.Mc == pytest.approx(load_vehicle().carbody.mass, rel=0.02)
 
 
 def test_bending_frequencies_follow_eq4(params):
     # NOTES.md: Eq. 4 with the given beta L gives 9.0, 24.8, 48.6 Hz.
     np.testing.assert_allclose(params.bending_frequencies_hz, [9.0, 24.8, 48.6], rtol=2e-3)
     # Eq. 4: xi_i proportional to omega_i.
+    cb = load_vehicle().carbody
     np.testing.assert_allclose(params.bending_damping / params.bending_frequencies_hz,
-                               params.xi1 / params.f1_hz)
+                               cb.first_bending_damping / cb.first_bending_frequency)
+    assert params.bending_damping[0] == cb.first_bending_damping
+    # Modal mass of the unnormalised Eq. 2 shapes is the body mass.
+    assert all(mode.modal_mass == params.Mc for mode in params.modes)
 
 
 def test_bending_shapes_unit_mean_square_and_notes_values():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from railride.cli import main
@@ -19,8 +20,18 @@ SCHEMES = ("passive", "active-secondary", "semi-active-secondary", "active-prima
 def test_vehicle_variant_scales_body_and_suspension():
     v = load_vehicle()
     w = vehicle_variant(v, carbody_mass=1.2, suspension=0.8)
+    # Every part of the build-up is 20 % heavier: mass and inertia tensor scale by 1.2, the
+    # centre of gravity stays; the optional stated mass check scales with them, absent
+    # optional checks stay absent.
+    from railride.carbody_fe.buildup import carbody_mass_properties
+
+    pv, pw = carbody_mass_properties(v), carbody_mass_properties(w)
+    assert w.carbody_mass == pytest.approx(1.2 * v.carbody_mass, rel=1e-9)
+    np.testing.assert_allclose(pw.inertia, 1.2 * pv.inertia, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(pw.cog, pv.cog, atol=1e-9)
     assert w.carbody.mass == pytest.approx(1.2 * v.carbody.mass)
-    assert w.carbody.inertia_yy == pytest.approx(1.2 * v.carbody.inertia_yy)
+    assert w.carbody.inertia_yy is None and v.carbody.inertia_yy is None
+    assert w.carbody.payload.mass == pytest.approx(1.2 * v.carbody.payload.mass)
     assert w.primary.spring_stiffness_z == pytest.approx(0.8 * v.primary.spring_stiffness_z)
     assert w.secondary.vertical_damper_coefficient == pytest.approx(
         0.8 * v.secondary.vertical_damper_coefficient)

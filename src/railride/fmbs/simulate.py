@@ -35,7 +35,7 @@ import numpy as np
 from ..errors import InputError
 from ..results import SimulationResult, package_versions
 from ..track import Irregularity, WheelInputs, wheel_inputs
-from ..vehicle import Vehicle
+from ..vehicle import StageDamping, Vehicle
 from .assembly import GRAVITY, VehicleModel, build_vehicle
 from .carbody import RigidCarbody
 from .control_hook import ActuatorInput
@@ -130,12 +130,17 @@ class FmbsVehicle:
     damper_coefficients : dict, optional
         Per-element coefficient [N s/m] replacing the passive one of the ``"primary"`` or
         ``"secondary"`` vertical dampers (e.g. a passive car with the dampers removed).
+    stage_damping : StageDamping, optional
+        Vertical damping of every element instead of the scheme's
+        (:meth:`railride.vehicle.Vehicle.vertical_damping`), e.g. a passive car with a
+        mechatronic scheme's residual damping.
     """
 
     def __init__(self, vehicle: Vehicle, speed_ms: float, flexible: Any = False,
                  actuators: ActuatorInput | None = None,
                  settings: SolverSettings = SolverSettings(),
-                 damper_coefficients: dict[str, float] | None = None) -> None:
+                 damper_coefficients: dict[str, float] | None = None,
+                 stage_damping: StageDamping | None = None) -> None:
         v = float(speed_ms)
         if not (math.isfinite(v) and 0 < v <= 170):
             raise InputError(f"speed {speed_ms!r} m/s; expected 0 < v <= 170 m/s")
@@ -151,7 +156,8 @@ class FmbsVehicle:
             self.carbody = FlexibleCarbody(self.mbs, vehicle, None if flexible is True
                                            else flexible)
         # one definition of the residual damping for both models (Vehicle.vertical_damping)
-        damping = vehicle.vertical_damping("passive" if actuators is None else actuators.scheme)
+        damping = stage_damping or vehicle.vertical_damping(
+            "passive" if actuators is None else actuators.scheme)
         over = damper_coefficients or {}
         damping = dataclasses.replace(
             damping, primary_damper=over.get("primary", damping.primary_damper),

@@ -22,6 +22,7 @@ from ..control import (ActuatorWeight, ClosedLoopCase, ControlPlant, Controller,
                        iter_closed_loop, track_weights_from_inputs)
 from ..control.controller import spectral_radius
 from ..control.plant import stage_of
+from ..control.controller import DesignError
 from ..ninedof.run import simulate_passive
 from ..results import SimulationResult
 from ..track import Irregularity, load_track_csv, wheel_inputs
@@ -231,9 +232,13 @@ def run_ninedof_cases(common: dict[str, Any], speed_kmh: float, schemes: tuple[s
                             {"scheme": s}) for s in schemes if s != "passive"]
     names = ["acc_front", "acc_centre", "acc_rear"] + [f"force_{d}" for d in
                                                       ("s1", "s2", "p1", "p2", "p3", "p4")]
-    for case, res in zip(cases, iter_closed_loop(cases, wi.displacement, wi.velocity, fs,
-                                                 common["lead_in_s"], outputs=names,
-                                                 strict=False)):
+    for case in cases:   # one at a time: a design unstable on this model is recorded, not fatal
+        try:
+            res = next(iter_closed_loop([case], wi.displacement, wi.velocity, fs,
+                                        common["lead_in_s"], outputs=names, strict=False))
+        except DesignError as exc:
+            out[case.labels["scheme"]] = {"rms_wk": None, "failed": str(exc)}
+            continue
         out[case.labels["scheme"]] = summarise(res, case.plant.devices, history)
     return out
 

@@ -32,18 +32,25 @@ def _rms(rec: dict, pos: str) -> float:
 def summary_table(result: dict[str, Any]) -> str:
     """Wk RMS of both models and the change against passive, at the design speed."""
     nd, fm = result["ninedof"], result["fmbs"]
-    lines = ["| scheme | 9-DOF front | 9-DOF centre | 3-D front | 3-D centre | 3-D change front | "
-             "3-D change centre | seed (3-D) |", "|---|---|---|---|---|---|---|---|"]
+    fe = result.get("ninedof_fe", {})
+    lines = ["| scheme | 9-DOF front | 9-DOF centre | matched front | matched centre | 3-D front | "
+             "3-D centre | 3-D change front | 3-D change centre | seed (3-D) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for s in SCHEMES:
         n_f, n_c, f_f, f_c = _rms(nd[s], "front"), _rms(nd[s], "centre"), \
             _rms(fm[s], "front"), _rms(fm[s], "centre")
+        m_f, m_c = _rms(fe.get(s, {}), "front"), _rms(fe.get(s, {}), "centre")
         seed = (f"{SEED_PASSIVE['fmbs']['front']} / {SEED_PASSIVE['fmbs']['centre']} m/s²"
                 if s == "passive" else SEED_FMBS_REDUCTION[s])
         ch_f = "" if s == "passive" else _pct(reduction(f_f, _rms(fm["passive"], "front")))
         ch_c = "" if s == "passive" else _pct(reduction(f_c, _rms(fm["passive"], "centre")))
         failed = f" (failed: {fm[s]['failed']})" if fm[s].get("failed") else ""
-        lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(f_f)} | {_f(f_c)} | {ch_f} | "
-                     f"{ch_c} | {seed} |")
+        lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(m_f)} | {_f(m_c)} | {_f(f_f)} | "
+                     f"{_f(f_c)} | {ch_f} | {ch_c} | {seed} |")
+    lines.append("")
+    lines.append("9-DOF: the seed's beam model; matched: the FE-matched simplified model (the "
+                 "same controllers, designed on the beam model; blank where the design is "
+                 "unstable on it).")
     return "\n".join(lines)
 
 

@@ -261,7 +261,8 @@ def _add_matched(result: dict[str, Any], ninedof_fe: dict[str, dict], carbody: s
     pf = result["at_design_speed"]["fmbs"]["passive"]["psd"]
     agreement = _agreement(pf, ninedof_fe["passive"]["psd"])
     result["ninedof_fe"] = {s: ({"rms_wk": {p: r["rms_wk"][p] for p in POSITIONS}}
-                                if r.get("rms_wk") else {"rms_wk": None})
+                                if r.get("rms_wk") else {"rms_wk": None,
+                                                         "failed": r.get("failed")})
                             for s, r in ninedof_fe.items()}
     result["ninedof_fe_carbody"] = carbody
     result["agreement_below_15hz_fe"] = {p: agreement[p]["rms_db"] for p in POSITIONS}
