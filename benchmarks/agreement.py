@@ -59,7 +59,7 @@ def main() -> None:
               "track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
               "lead_in_s": 5.0, "duration_s": args.duration_s, "fs_hz": 1000.0,
               "fmbs_step_s": 1e-3, "design_speed_kmh": args.speed_kmh,
-              "actuator_f_high_hz": {"secondary": 10.0, "primary": 10.0}}
+              "actuator_f_high_hz": 10.0}
     out = {"duration_s": args.duration_s, "speed_kmh": args.speed_kmh,
            "variant": args.variant, "pairs": {}}
     simplified = {c: work.run_ninedof_cases(common, args.speed_kmh, ("passive",), "hinf", 1.0,

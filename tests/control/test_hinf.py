@@ -131,7 +131,8 @@ def test_sf_scaling_of_the_generalised_plant(plants, hinf_weights):
         c = g1.P(2j * np.pi * f)
         np.testing.assert_allclose(a[:3], 3 * c[:3], rtol=0, atol=1e-9 * np.abs(a).max())
         np.testing.assert_allclose(a[3:], c[3:], rtol=0, atol=1e-9 * np.abs(a).max())
-    assert g1.P.nstates == 66                      # 14 + 4 lags + 18 Wk + 12 W_act + 12 + 6
+    # 18 (the primary design model keeps bogie pitch) + 4 lags + 18 Wk + 12 W_act + 12 + 6
+    assert g1.P.nstates == 70
 
 
 def test_infeasible_or_bad_settings_are_clear_errors(plants, hinf_weights):

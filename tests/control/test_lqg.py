@@ -33,7 +33,10 @@ def test_lqg_riccati_residuals_and_stability(plants, scheme, sf):
     assert c.info["regulator_slowest_damping_s"] > 0
     assert c.measurement_names == ("acc_front", "acc_centre", "acc_rear", "acc_bogie1",
                                    "acc_bogie2")
-    assert c.order == 14 + plants[scheme].n_devices         # no bogie pitch, with the lags
+    # with the lags; the secondary design model drops bogie pitch (4 states), the primary
+    # keeps it (its four forces drive it)
+    pitch = 4 if scheme.endswith("secondary") else 0
+    assert c.order == 18 - pitch + plants[scheme].n_devices
 
 
 def test_lqr_gain_satisfies_the_optimality_condition(plants):

@@ -36,11 +36,13 @@ def test_lag_in_series_with_the_control_input(vehicle, scheme):
 
 @pytest.mark.parametrize("scheme", ["active-secondary", "active-primary"])
 def test_design_model_without_bogie_pitch_is_exact(plants, scheme):
-    # Bogie pitch never reaches a centre accelerometer: removing it leaves every transfer
-    # from track and commands to the 5 accelerations unchanged (to rounding).
+    # In the seed's vertical model bogie pitch never reaches a centre accelerometer: the
+    # secondary design model drops it and every transfer from track and commands to the 5
+    # accelerations stays unchanged (to rounding). The primary one keeps it.
     p = plants[scheme]
     m = p.design_model(ACCELERATION_OUTPUTS)
-    assert m.A.shape[0] == p.system.A.shape[0] - len(BOGIE_PITCH_STATES)
+    dropped = len(BOGIE_PITCH_STATES) if scheme.endswith("secondary") else 0
+    assert m.A.shape[0] == p.system.A.shape[0] - dropped
     f = np.geomspace(0.1, 50, 40)
     rows = p.system.output_index(list(ACCELERATION_OUTPUTS))
     Hr, Hf = frequency_response(m, f), frequency_response(p.system, f)[:, rows]

@@ -44,10 +44,9 @@ def test_study_physics(small):
         for scheme in ("semi-active-secondary", "semi-active-primary"):
             c = cases[(scheme, ctrl, 2)]
             assert c["mean_power_w"] > 0                      # dampers dissipate on average
-            # the 10 ms lag makes the applied force briefly non-dissipative after v changes
-            # sign; the primary damper's velocity changes sign at ~10 Hz, so more often
-            limit = 0.15 if scheme.endswith("secondary") else 0.35
-            assert c["non_dissipative_fraction"] < limit
+            # the valve damper (lag on the coefficient, F = c v_rel) never pushes: not one
+            # sample with F v_rel < 0 on any device
+            assert c["non_dissipative_fraction"] == 0.0
     # H-infinity designs are recorded with the gamma rule
     d = cases[("active-primary", "hinf", 1)]["design"]
     assert d["gamma"] == pytest.approx(1.5 * d["gamma_opt"]) and d["peak"] <= d["gamma"] * 1.001

@@ -25,7 +25,7 @@ def common():
             "track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
             "lead_in_s": 5.0, "duration_s": 10.0, "fs_hz": 1000.0, "fmbs_step_s": 1e-3,
             "design_speed_kmh": 120.0,
-            "actuator_f_high_hz": {"secondary": 10.0, "primary": 10.0}}
+            "actuator_f_high_hz": 10.0}
 
 
 def _fmbs(common, flexible):

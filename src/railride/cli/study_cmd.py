@@ -47,6 +47,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--redesign-tr", action="store_true",
                    help="response-time table: design each T_r's own controller (default: "
                         "keep the 10 ms controller and change only the device)")
+    q.add_argument("--semi-active-lag", choices=("coefficient", "force"), default="coefficient",
+                   help="semi-active damper: the valve's coefficient lags and F = c v_rel never "
+                        "pushes (coefficient, default) or the seed's Eq. 9 read literally, the "
+                        "clipped force lags (force; for reproducing Table 2)")
     q.add_argument("--no-progress", action="store_true", help="no progress bars")
     q.set_defaults(run=run)
 
@@ -78,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = StudyConfig(speed_kmh=args.speed_kmh, duration_s=duration, lead_in_s=LEAD_IN_S,
                       fs_hz=fs, actuator_weight=aw, jobs=jobs,
                       redesign_for_tr=args.redesign_tr,
+                      semi_active_lag=args.semi_active_lag,
                       hinf=HinfSettings(gamma_factor=args.gamma_factor,
                                         order=args.hinf_order or None))
     track = build_track(args, vehicle, LEAD_IN_S + duration)

@@ -25,6 +25,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="analysed duration per run [s] (default 60, --quick 15)")
     p.add_argument("--quick", action="store_true", help="a run of a few minutes")
     p.add_argument("--rigid", action="store_true", help="rigid car body (no FE modes)")
+    p.add_argument("--design-model", choices=("beam", "fe"), default="beam",
+                   help="car body of the controllers' design model: the seed's Euler beam "
+                        "(beam) or the FE-matched model (fe); default beam")
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")
     p.add_argument("--json", metavar="OUT", help="write the summary JSON")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: CPUs)")
@@ -40,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
              {"psd": args.track_psd or DEFAULT_TRACK_PSD, "seed": args.seed,
               "band_m": [1.0, 150.0]})
     over = {"speed_kmh": args.speed_kmh, "flexible": not args.rigid, "workers": args.jobs,
-            "scheduler": args.scheduler}
+            "scheduler": args.scheduler, "design_model": args.design_model}
     if args.duration_s is not None:
         over["duration_s"] = positive_arg(args.duration_s, "--duration-s", "s")
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)
@@ -58,11 +61,14 @@ def run(args: argparse.Namespace) -> int:
     from ..validation._fmbs_report import summary_table
 
     print(summary_table(result))
-    print(f"agreement below 15 Hz [dB]: front {result['agreement_below_15hz']['front']:.2f}, "
-          f"centre {result['agreement_below_15hz']['centre']:.2f}")
+    for name, key in (("beam model", "agreement_below_15hz"),
+                      ("FE-matched model", "agreement_below_15hz_fe")):
+        print(f"agreement below 15 Hz with the {name} [dB]: front {result[key]['front']:.2f}, "
+              f"centre {result[key]['centre']:.2f}")
     print(f"report: {args.out}/index.md")
     if args.json:
         write_json_atomic(args.json, {k: result[k] for k in (
-            "speed_kmh", "ninedof", "fmbs", "agreement_below_15hz")} | {
+            "speed_kmh", "ninedof", "fmbs", "agreement_below_15hz", "ninedof_fe",
+            "agreement_below_15hz_fe", "model_differences", "controllers")} | {
             "metadata": result["metadata"]})
     return 0

@@ -10,8 +10,9 @@ Generalised plant (Fig. 8), inputs then outputs::
     e4-     W_act * u
     y       acc_front, acc_centre, acc_rear + noise
 
-The plant is the scheme's design model without bogie pitch (no effect on any output) with
-the device lag (:class:`railride.control.plant.ControlPlant`); weights are in
+The plant is the scheme's design model (the secondary stage without bogie pitch, which has
+no effect on any of its outputs) with the device lag
+(:class:`railride.control.plant.ControlPlant`); weights are in
 :mod:`railride.control.weights`.
 
 Synthesis (slycot ``sb10ad``, the routine behind ``ct.hinfsyn``): ``ct.hinfsyn`` scans gamma

@@ -1,7 +1,8 @@
 """LQG controller of the seed's Section 3.1 (Eqs. 14-17, 22) for a mechatronic scheme.
 
-Design models: the 9-DOF plant of the scheme without bogie pitch (it never reaches an
-accelerometer, seed Section 3.1; :data:`railride.control.plant.BOGIE_PITCH_STATES`). The
+Design models: the scheme's plant (secondary stage without bogie pitch, which never reaches
+an accelerometer there, seed Section 3.1; :data:`railride.control.plant.BOGIE_PITCH_STATES`).
+The
 regulator is designed, as in the seed (Eq. 10), on the model where the force acts directly
 (``lag_in_regulator=False``); the Kalman filter on the model with the device lags
 (``lag_in_estimator=True``), so it knows the applied force lags its command. (A regulator

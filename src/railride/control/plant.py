@@ -33,9 +33,12 @@ from .actuators import FirstOrderLag, SemiActiveLaw, lag_from_mechatronic
 #: The mechatronic schemes (all of :data:`railride.ninedof.SCHEMES` but ``passive``).
 MECHATRONIC_SCHEMES = tuple(s for s in SCHEMES if s != "passive")
 CAR_BODY_ACCELERATIONS = ACCELERATION_OUTPUTS[:3]
-#: Bogie-pitch coordinates: they never reach a car-body or bogie-centre accelerometer (the
-#: secondary suspension acts at the bogie centre, the primary pair is symmetric about it),
-#: so the design models leave them out (seed Section 3.1) without changing any used transfer.
+#: Bogie-pitch coordinates. In the seed's vertical model they never reach a car-body or
+#: bogie-centre accelerometer (the secondary suspension acts at the bogie centre, the
+#: primary pair is symmetric about it), so the secondary design models leave them out (seed
+#: Section 3.1) without changing any used transfer. The primary stage keeps them: its four
+#: forces drive bogie pitch directly, and in the matched model (longitudinal coupling
+#: through the traction links) bogie pitch reaches the car body.
 BOGIE_PITCH_STATES = ("theta_t1", "theta_t2", "dtheta_t1", "dtheta_t2")
 
 
@@ -137,12 +140,14 @@ class ControlPlant:
         return tuple(f"vrel_{d}" for d in self.devices)
 
     def design_model(self, outputs: tuple[str, ...] | list[str]) -> LinearSystem:
-        """Continuous model without bogie pitch, restricted to the named outputs.
+        """Continuous model restricted to the named outputs; without bogie pitch for the
+        secondary stage (see :data:`BOGIE_PITCH_STATES`).
 
-        Inputs are the track (8) then the commands; see :data:`BOGIE_PITCH_STATES`.
+        Inputs are the track (8) then the commands.
         """
         s = self.system
-        keep = [i for i, n in enumerate(s.state_names) if n not in BOGIE_PITCH_STATES]
+        drop = BOGIE_PITCH_STATES if self.stage == "secondary" else ()
+        keep = [i for i, n in enumerate(s.state_names) if n not in drop]
         rows = s.output_index(list(outputs))
         return LinearSystem(s.A[np.ix_(keep, keep)], s.B[keep], s.C[np.ix_(rows, keep)],
                             s.D[rows], tuple(s.state_names[i] for i in keep), s.input_names,

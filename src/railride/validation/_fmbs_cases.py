@@ -20,6 +20,7 @@ from ..comfort.ride import POSITIONS, SIGNAL_OF_POSITION, acceleration_psds, rid
 from ..control import (ActuatorWeight, ClosedLoopCase, ControlPlant, Controller,
                        ControllerMatrices, HinfWeights, LqgSettings, design_hinf, design_lqg,
                        iter_closed_loop, track_weights_from_inputs)
+from ..control.actuators import non_dissipative_fraction
 from ..control.controller import spectral_radius
 from ..control.plant import stage_of
 from ..control.controller import DesignError
@@ -94,9 +95,10 @@ def _design_cached(vehicle_json: str, scheme: str, controller: str, sf: float, f
     # Full-active plant of the stage: the semi-active scheme uses the same design with its
     # clipping law attached (as in the 9-DOF study).
     stage = stage_of(scheme)
-    plant = ControlPlant.from_vehicle(vehicle, f"active-{stage}")
+    plant = ControlPlant.from_vehicle(vehicle, f"active-{stage}",
+                                      carbody=common.get("design_model", "beam"))
     if controller == "hinf":
-        act = ActuatorWeight(f_high_hz=common["actuator_f_high_hz"][stage])
+        act = ActuatorWeight(f_high_hz=common["actuator_f_high_hz"])
         ctrl = design_hinf(plant, sf, fs_hz, HinfWeights(track_w, act))
     elif controller == "lqg":
         qz, qv = track_w.psd_at(1.0)
@@ -111,8 +113,9 @@ def design(common: dict[str, Any], scheme: str, controller: str, sf: float) -> C
     """Controller of a scheme designed on the nominal 9-DOF model at the design speed."""
     import json
 
-    key = json.dumps({k: common[k] for k in ("track", "lead_in_s", "design_speed_kmh",
-                                             "actuator_f_high_hz")}, sort_keys=True)
+    key = json.dumps({k: common.get(k) for k in ("track", "lead_in_s", "design_speed_kmh",
+                                                 "actuator_f_high_hz", "design_model")},
+                     sort_keys=True)
     return _design_cached(json.dumps(common["vehicle"], sort_keys=True), scheme, controller,
                           float(sf), float(common["fs_hz"]), key)
 
@@ -140,6 +143,10 @@ def summarise(result: SimulationResult, devices: tuple[str, ...], history: bool)
     if forces:
         out["peak_force_n"] = float(np.max(np.abs(forces)))
         out["rms_force_n"] = float(np.max(np.sqrt(np.mean(np.square(forces), axis=1))))
+        vrel = [result[f"vrel_{d}"][keep] for d in devices if f"vrel_{d}" in result.signals]
+        if len(vrel) == len(forces):   # share of samples where a device pushes (F v < 0)
+            out["non_dissipative_fraction"] = non_dissipative_fraction(np.vstack(forces),
+                                                                       np.vstack(vrel))
     finite = all(np.all(np.isfinite(result[SIGNAL_OF_POSITION[p]])) for p in POSITIONS)
     out["finite"] = bool(finite)
     if history:

@@ -17,6 +17,7 @@ import numpy as np
 from ..comfort.ride import acceleration_psds, ride_metrics
 from ..control import (ClosedLoopCase, ControlPlant, ControllerMatrices, HinfSettings,
                        HinfWeights, LqgSettings, design_hinf, design_lqg, iter_closed_loop)
+from ..control.actuators import SemiActiveLaw, non_dissipative_fraction
 from ..control.hinf import generalised_plant
 from ..results import SimulationResult
 from ..vehicle import Vehicle, vehicle_from_dict
@@ -106,7 +107,8 @@ def metrics(result: SimulationResult, devices: tuple[str, ...]) -> dict[str, Any
         out["rms_force_n"] = float(np.sqrt(np.mean(forces ** 2, axis=1)).max())
         powers = [result[f"force_{d}"][keep] * result[f"vrel_{d}"][keep] for d in devices]
         out["mean_power_w"] = float(np.mean([p.mean() for p in powers]))
-        out["non_dissipative_fraction"] = float(np.mean([np.mean(p < 0) for p in powers]))
+        out["non_dissipative_fraction"] = non_dissipative_fraction(
+            forces, np.vstack([result[f"vrel_{d}"][keep] for d in devices]))
     return out
 
 
@@ -125,7 +127,10 @@ def run_sim_group(cases: list[dict[str, Any]],
         if key not in plants:
             plants[key] = ControlPlant.from_vehicle(v, case["scheme"], case["tr_s"])
         plant = plants[key]
-        runs.append(ClosedLoopCase(plant, ctrl.with_semi_active(plant.semi_active)))
+        law = (SemiActiveLaw.from_mechatronic(v.mechatronic, case.get("semi_active_lag",
+                                                                      "coefficient"))
+               if plant.semi_active is not None else None)
+        runs.append(ClosedLoopCase(plant, ctrl.with_semi_active(law)))
     out = []
     fs, lead = cases[0]["fs_hz"], cases[0]["lead_in_s"]
     names = ["acc_front", "acc_centre", "acc_rear"]

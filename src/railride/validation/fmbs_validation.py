@@ -38,7 +38,7 @@ from . import _fmbs_cases as work
 from .agreement import compare_spectra
 from .sweep import CaseStore, run_cases
 
-VALIDATION_TAG = "fmbs-validation-v2"
+VALIDATION_TAG = "fmbs-validation-v3"
 POSITIONS = ("front", "centre")
 
 
@@ -54,13 +54,11 @@ class ValidationConfig:
     hinf_sf, lqg_sf : scaling factors of the controllers [-] (seed: SF_Hinf = 1)
     fs_hz : controller rate [Hz] (the 3-D solver step is a whole fraction of it)
     fmbs_step_s : 3-D solver step [s]
-    actuator_f_high_hz_secondary, actuator_f_high_hz_primary : upper edge of the H-inf force
-        weight's pass band per stage [Hz]. The seed's 10 Hz lets the secondary controllers
-        spill over into the FE car body's 19-36 Hz modes (3rd bending, floor breathing),
-        which the 9-DOF design model lacks: with 10 Hz the loop with the identified 3-D plant
-        is unstable (MIMO Nyquist, -1.2 encirclements) and the 3-D run diverges; with 6 Hz it
-        is stable (Wk centre 0.30 -> 0.13 m/s^2). For the primary stage 6 Hz was worse, so it
-        keeps 10 Hz.
+    actuator_f_high_hz : upper edge of the H-inf force weight's pass band [Hz], one value
+        for every scheme (seed Section 3.2: 0.1-10 Hz; the same weights for all four schemes).
+    design_model : car body of the design model, ``"beam"`` (the seed's 9-DOF model) or
+        ``"fe"`` (the FE-matched model with its modes up to 30 Hz and the longitudinal
+        traction-link coupling, so spillover into the FE modes is designed against).
     robustness : variants (name, car-body mass factor, suspension factor)
     robustness_schemes : schemes of the robustness table
     flexible : FFRF car body (``False``: rigid, for a quick look)
@@ -75,8 +73,8 @@ class ValidationConfig:
     lqg_sf: float = 1.0
     fs_hz: float = 1000.0
     fmbs_step_s: float = 1.0e-3
-    actuator_f_high_hz_secondary: float = 6.0
-    actuator_f_high_hz_primary: float = 10.0
+    actuator_f_high_hz: float = 10.0
+    design_model: str = "beam"
     robustness: tuple[tuple[str, float, float], ...] = (
         ("car-body mass -20 %", 0.8, 1.0), ("car-body mass +20 %", 1.2, 1.0),
         ("suspension -20 %", 1.0, 0.8), ("suspension +20 %", 1.0, 1.2))
@@ -86,6 +84,8 @@ class ValidationConfig:
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
+        if self.design_model not in ("beam", "fe"):
+            raise InputError(f"design model {self.design_model!r}: expected beam or fe")
         for name in ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
@@ -158,8 +158,8 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     common = {"vehicle": vehicle.to_dict(), "track": track_spec, "lead_in_s": cfg.lead_in_s,
               "duration_s": cfg.duration_s, "fs_hz": cfg.fs_hz, "fmbs_step_s": cfg.fmbs_step_s,
               "flexible": cfg.flexible, "design_speed_kmh": cfg.speed_kmh,
-              "actuator_f_high_hz": {"secondary": cfg.actuator_f_high_hz_secondary,
-                                     "primary": cfg.actuator_f_high_hz_primary}}
+              "actuator_f_high_hz": cfg.actuator_f_high_hz,
+              "design_model": cfg.design_model}
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
@@ -229,13 +229,22 @@ def _assemble(cfg: ValidationConfig, cases: list[dict], records: list[dict],
                 "ninedof_spectral_radius": None, "finite": True}]
 
     def pick(rec: dict) -> dict:
-        return {"rms_wk": {p: rec["rms_wk"][p] for p in POSITIONS}} if rec.get("rms_wk") \
-            else {"rms_wk": None, "failed": rec.get("failed")}
+        if not rec.get("rms_wk"):
+            return {"rms_wk": None, "failed": rec.get("failed")}
+        out = {"rms_wk": {p: rec["rms_wk"][p] for p in POSITIONS}}
+        for k in ("peak_force_n", "rms_force_n", "non_dissipative_fraction", "design"):
+            if k in rec:
+                out[k] = rec[k]
+        return out
 
     baseline = {c["scheme"].split("-", 1)[1]: {"rms_wk": r.get("rms_wk"), "failed": r.get("failed")}
                 for c, r in zip(cases, records) if c["kind"] == "baseline"}
     return {
         "speed_kmh": speed,
+        "controllers": {"design_model": cfg.design_model,
+                        "hinf_weights": {"actuator_f_high_hz": cfg.actuator_f_high_hz,
+                                         "same_for_all_schemes": True},
+                        "hinf_sf": cfg.hinf_sf, "lqg_sf": cfg.lqg_sf},
         "residual_damping_baseline": baseline,
         "ninedof": {s: pick(nd_at[s]) for s in work.SCHEMES},
         "fmbs": {s: pick(fmbs_at[s]) for s in work.SCHEMES},

@@ -74,6 +74,10 @@ class StudyConfig:
     actuator_weight : H-infinity force weight (calibrated level, see module docstring)
     hinf : H-infinity synthesis settings (gamma rule, order)
     measurement_noise : LQG accelerometer noise intensity [(m/s^2)^2/Hz]
+    semi_active_lag : ``"coefficient"`` (default: the valve lags, ``F = c v_rel`` never
+        pushes) or ``"force"`` (the seed's Eq. 9 read literally: the clipped force lags and
+        can push briefly; for reproducing Table 2), see
+        :class:`railride.control.actuators.SemiActiveLaw`
     jobs : worker processes (1: all in this process)
     """
 
@@ -90,12 +94,16 @@ class StudyConfig:
     actuator_weight: ActuatorWeight = field(default_factory=ActuatorWeight)
     hinf: HinfSettings = field(default_factory=HinfSettings)
     measurement_noise: float = 1e-8
+    semi_active_lag: str = "coefficient"
     jobs: int = 1
 
     def __post_init__(self) -> None:
         if 10.0 not in [float(t) for t in self.response_times_ms]:
             raise InputError(f"response times {self.response_times_ms} ms: expected them to "
                              "include the 10 ms reference")
+        if self.semi_active_lag not in ("coefficient", "force"):
+            raise InputError(f"semi-active lag {self.semi_active_lag!r}: expected coefficient "
+                             "or force")
         if not (isinstance(self.n_levels, int) and self.n_levels >= 2):
             raise InputError(f"n_levels = {self.n_levels!r}: expected an integer >= 2")
         for name in ("speed_kmh", "duration_s", "fs_hz", "response_time_sf"):
@@ -175,7 +183,8 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
     common = {"vehicle": vehicle.to_dict(), "track": _fingerprint(irregularity),
               "speed_kmh": cfg.speed_kmh, "duration_s": cfg.duration_s,
               "lead_in_s": cfg.lead_in_s, "fs_hz": cfg.fs_hz, "lqg": asdict(lqg),
-              "hinf": asdict(cfg.hinf), "weights": weights.to_dict()}
+              "hinf": asdict(cfg.hinf), "weights": weights.to_dict(),
+              "semi_active_lag": cfg.semi_active_lag}
     store = CaseStore(out / "cases", STUDY_TAG)
     specs = _cases(cfg)
     keyed = [{"common": common, **s} for s in specs]
@@ -281,7 +290,8 @@ def _compute(todo: list[int], specs: list[dict], keyed: list[dict], records: lis
         cases, ctrls = [], []
         for i in idx:
             s = specs[i]
-            cases.append({**s, "fs_hz": cfg.fs_hz, "lead_in_s": cfg.lead_in_s})
+            cases.append({**s, "fs_hz": cfg.fs_hz, "lead_in_s": cfg.lead_in_s,
+                          "semi_active_lag": cfg.semi_active_lag})
             ctrls.append(designs[(_stage(s), s["controller"], s["sf"],
                                   s.get("design_tr_s", s["tr_s"]))])
         return cases, ctrls
