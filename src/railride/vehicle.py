@@ -168,6 +168,22 @@ class Payload:
 
 
 @dataclass(frozen=True)
+class Bolster:
+    """The 3-D model's rigid interface of each bogie's secondary elements with the FE body.
+
+    A small rigid body (the body bolster / cross beam of a real underframe) held by three
+    stiff springs at floor node patches (radius ``patch_radius``) over the two air springs
+    and over the traction pin; the air springs, dampers, anti-roll bar and traction link act
+    on it. Used only by the 3-D model with the flexible car body.
+    """
+
+    mass: float = _pos("kg")
+    stiffness: float = _pos("N/m")
+    damping_ratio: float = field(metadata={**_FRAC, "unit": "-"})
+    patch_radius: float = _pos("m")
+
+
+@dataclass(frozen=True)
 class Carbody:
     """Car body: length, bending data of the beam model, shell and mass build-up.
 
@@ -184,6 +200,7 @@ class Carbody:
     distributed: tuple[DistributedMass, ...]
     equipment: tuple[EquipmentItem, ...]
     payload: Payload
+    bolster: Bolster
     mass: float | None = field(default=None, metadata={**_POS, "unit": "kg"})
     mesh: CarbodyMesh | None = None
     inertia_xx: float | None = field(default=None, metadata={**_POS, "unit": "kg m^2"})
@@ -216,7 +233,9 @@ class Wheelset:
     wheel_radius: float = _pos("m")
     contact_semi_distance: float = _pos("m")
     equivalent_conicity: float = _nonneg("-")
-    rail_cant: float = _nonneg("rad")
+    rail_crown_radius: float = _pos("m")
+    contact_damping: float = _nonneg("N s/m")
+    flange_clearance: float = _pos("m")
 
 
 @dataclass(frozen=True)
@@ -225,6 +244,10 @@ class Axlebox:
 
     mass: float = _pos("kg")
     inertia_yy: float = _pos("kg m^2")
+    inertia_transverse: float = _pos("kg m^2")
+    bearing_stiffness: float = _pos("N/m")
+    bearing_tilt_stiffness: float = _pos("N m/rad")
+    bearing_damping_ratio: float = field(metadata={**_FRAC, "unit": "-"})
 
 
 @dataclass(frozen=True)
@@ -238,6 +261,9 @@ class Primary:
     damper_semi_spacing: float = _pos("m")
     traction_rod_stiffness: float = _pos("N/m")
     traction_rod_semi_spacing: float = _pos("m")
+    spring_height_above_axle: float = _nonneg("m")
+    damper_length: float = _pos("m")
+    traction_rod_length: float = _pos("m")
 
 
 @dataclass(frozen=True)
@@ -255,6 +281,11 @@ class Secondary:
     lateral_damper_coefficient: float = _nonneg("N s/m")
     anti_roll_bar_stiffness: float = _nonneg("N m/rad")
     traction_link_bushing_stiffness: float = _pos("N/m")
+    damper_lower_height: float = _pos("m")
+    lateral_damper_half_length: float = _pos("m")
+    anti_roll_bar_height: float = _pos("m")
+    traction_link_height: float = _pos("m")
+    traction_link_length: float = _pos("m")
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,7 @@ def roll_moments(fm, loads):
     import exudyn as exu
 
     from railride.fmbs.assembly import GRAVITY
-    from railride.fmbs.flexible import BOLSTER_MASS, FlexibleCarbody
+    from railride.fmbs.flexible import FlexibleCarbody
 
     mbs, model, v = fm.mbs, fm.model, fm.vehicle
     pos = exu.OutputVariableType.Position
@@ -81,7 +81,7 @@ def roll_moments(fm, loads):
         m = np.asarray(cb.basis.nodal_mass, dtype=float)
         p = np.array([mbs.GetObjectOutputSuperElement(cb.body, pos, i) for i in range(len(m))])
         weights.append((float(m @ p[:, 1] / m.sum()), float(m.sum())))
-        weights += [(y(n), BOLSTER_MASS) for n in cb.node_numbers[2:]]
+        weights += [(y(n), v.carbody.bolster.mass) for n in cb.node_numbers[2:]]
     else:
         weights.append((y(cb.node_numbers[0]), cb.mass))
     of_weights = GRAVITY * sum(yy * mm for yy, mm in weights)

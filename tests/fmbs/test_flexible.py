@@ -30,13 +30,12 @@ def test_flexible_statics(flexible):
     # wheelset its lever-rule share (the bolsters sit over the bogie centres), the left/right
     # split balances the weights' moment about the track centreline.
     from railride.carbody_fe.buildup import carbody_mass_properties
-    from railride.fmbs.flexible import BOLSTER_MASS
 
     props = carbody_mass_properties(fm.vehicle)
     assert fm.carbody.fe_mass == pytest.approx(props.mass, rel=1e-9)
     np.testing.assert_allclose(fm.carbody.cog, props.cog, atol=1e-6)
     expected = lever_rule_wheelset_loads(fm.vehicle, fm.carbody.fe_mass, fm.carbody.cog[0],
-                                         mass_at_bogies=BOLSTER_MASS)
+                                         mass_at_bogies=fm.vehicle.carbody.bolster.mass)
     for i in range(4):
         pair = loads[f"{i + 1}L"] + loads[f"{i + 1}R"]
         assert pair == pytest.approx(expected[i], rel=1e-3), i + 1

@@ -308,10 +308,10 @@ def modal_damping(body: EquippedShell, shapes: np.ndarray, omega2: np.ndarray,
 
 @lru_cache(maxsize=32)
 def _cached_properties(carbody: Any, semi_base: float, air_spring_semi_spacing: float,
-                       mesh_size: float) -> CarbodyMassProperties:
+                       pin_offset: float, mesh_size: float) -> CarbodyMassProperties:
     from .carbody import build_carbody_from_parts
 
-    return build_carbody_from_parts(carbody, semi_base, air_spring_semi_spacing,
+    return build_carbody_from_parts(carbody, semi_base, air_spring_semi_spacing, pin_offset,
                                     mesh_size).equipped.mass_properties()
 
 
@@ -327,5 +327,7 @@ def carbody_mass_properties(vehicle: Any, mesh_size: float | None = None) -> Car
     from .carbody import DEFAULT_MESH_SIZE
 
     h = DEFAULT_MESH_SIZE if mesh_size is None else float(mesh_size)
+    sec = vehicle.secondary
     return _cached_properties(vehicle.carbody, float(vehicle.bogie.semi_base),
-                              float(vehicle.secondary.air_spring_semi_spacing), h)
+                              float(sec.air_spring_semi_spacing),
+                              float(sec.traction_link_length), h)

@@ -96,8 +96,7 @@ def nodes_within(nodes: np.ndarray, point: np.ndarray, radius: float,
     return tuple(int(i) for i in np.sort(sel))
 
 
-def build_carbody(vehicle: object, mesh_size: float = DEFAULT_MESH_SIZE,
-                  interface_radius: float = 0.25) -> CarbodyModel:
+def build_carbody(vehicle: object, mesh_size: float = DEFAULT_MESH_SIZE) -> CarbodyModel:
     """Mesh the vehicle's car body and add its parts.
 
     Parameters
@@ -106,27 +105,29 @@ def build_carbody(vehicle: object, mesh_size: float = DEFAULT_MESH_SIZE,
         Vehicle description (``carbody``, ``bogie.semi_base``,
         ``secondary.air_spring_semi_spacing`` are used).
     mesh_size : float
-        Target element size, m.
-    interface_radius : float
-        Radius of the secondary-suspension node patches, m.
+        Target element size, m (the parametric shell only).
     """
+    sec = vehicle.secondary  # type: ignore[attr-defined]
     return build_carbody_from_parts(
         vehicle.carbody, vehicle.bogie.semi_base,  # type: ignore[attr-defined]
-        vehicle.secondary.air_spring_semi_spacing, mesh_size,  # type: ignore[attr-defined]
-        interface_radius)
+        sec.air_spring_semi_spacing, sec.traction_link_length, mesh_size)
 
 
 def build_carbody_from_parts(carbody: object, semi_base: float, air_spring_semi_spacing: float,
-                             mesh_size: float = DEFAULT_MESH_SIZE,
-                             interface_radius: float = 0.25) -> CarbodyModel:
-    """:func:`build_carbody` from the car-body table and the two suspension positions [m]."""
+                             pin_offset: float,
+                             mesh_size: float = DEFAULT_MESH_SIZE) -> CarbodyModel:
+    """:func:`build_carbody` from the car-body table, the bogie semi-base, the air springs'
+    semi-spacing and the traction pin's offset behind the bogie centre [m]. The secondary
+    node patches have the radius ``carbody.bolster.patch_radius``."""
+    interface_radius = carbody.bolster.patch_radius  # type: ignore[attr-defined]
     geom = CarbodyGeometry.from_parts(carbody, semi_base, air_spring_semi_spacing)
     mesh = getattr(carbody, "mesh", None)
     shell = carbody_mesh(geom, mesh_size) if mesh is None else user_shell(mesh)
     zf = geom.floor_z
     floor = np.flatnonzero(np.abs(shell.nodes[:, 2] - zf) < SURFACE_TOLERANCE)
     if mesh is not None:
-        _check_attachments(shell.nodes, floor, zf, semi_base, air_spring_semi_spacing, mesh)
+        _check_attachments(shell.nodes, floor, zf, semi_base, air_spring_semi_spacing, mesh,
+                           pin_offset)
     equipped = equip_shell(shell, carbody, geom.floor_z, geom.roof_z)
     nodes = equipped.model.nodes
     sets: list[tuple[str, tuple[int, ...]]] = []
@@ -168,10 +169,8 @@ def user_shell(mesh: object) -> ShellModel:
 
 
 def _check_attachments(nodes: np.ndarray, floor: np.ndarray, zf: float, lt: float, ys: float,
-                       mesh: object) -> None:
+                       mesh: object, pin_offset: float) -> None:
     """Every suspension and sensor position needs a floor node within the tolerance."""
-    from ..fmbs.flexible import BOLSTER_PIN_OFFSET
-
     where = f"{mesh.file} (carbody.mesh)"  # type: ignore[attr-defined]
     tol = mesh.attach_tolerance  # type: ignore[attr-defined]
     if floor.size == 0:
@@ -181,7 +180,7 @@ def _check_attachments(nodes: np.ndarray, floor: np.ndarray, zf: float, lt: floa
     for name, x in (("front", lt), ("rear", -lt)):
         points[f"air spring {name} left"] = (x, ys)
         points[f"air spring {name} right"] = (x, -ys)
-        points[f"traction pin {name}"] = (x + BOLSTER_PIN_OFFSET, 0.0)
+        points[f"traction pin {name}"] = (x - pin_offset, 0.0)
         points[f"sensor {name}"] = (x, 0.0)
     points["sensor centre"] = (0.0, 0.0)
     p = nodes[floor]

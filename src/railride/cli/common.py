@@ -91,13 +91,15 @@ def print_comfort_table(metrics: dict) -> None:
               f"{metrics['rms_band'][pos]:12.4f}")
 
 
-def add_carbody_args(p: argparse.ArgumentParser, default: str = "beam") -> None:
-    """``--carbody beam|fe`` and ``--carbody-fmax-hz`` of the simplified model."""
+def add_carbody_args(p: argparse.ArgumentParser, default: str = "beam",
+                     with_fmax: bool = True) -> None:
+    """``--carbody beam|fe`` (and ``--carbody-fmax-hz``) of the simplified model."""
     p.add_argument("--carbody", choices=("beam", "fe"), default=default,
                    help="car body of the simplified model: the seed's Euler beam (beam) or the "
                         f"FE body's modes, mass and inertia (fe); default {default}")
-    p.add_argument("--carbody-fmax-hz", type=float, default=30.0,
-                   help="highest FE mode of --carbody fe [Hz]")
+    if with_fmax:
+        p.add_argument("--carbody-fmax-hz", type=float, default=30.0,
+                       help="highest FE mode of --carbody fe [Hz]")
 
 
 def carbody_choice(args: argparse.Namespace) -> tuple[str, float]:

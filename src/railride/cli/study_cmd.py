@@ -10,8 +10,8 @@ from pathlib import Path
 from ..errors import InputError
 from ..results import write_json_atomic
 from ..vehicle import load_vehicle
-from .common import (LEAD_IN_S, add_track_args, add_vehicle_args, build_track, positive_arg,
-                     speed_ms, track_metadata)
+from .common import (LEAD_IN_S, add_carbody_args, add_track_args, add_vehicle_args,
+                     build_track, positive_arg, speed_ms, track_metadata)
 
 DEFAULT_OUT = "study_ninedof"
 
@@ -51,6 +51,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="semi-active damper: the valve's coefficient lags and F = c v_rel never "
                         "pushes (coefficient, default) or the seed's Eq. 9 read literally, the "
                         "clipped force lags (force; for reproducing Table 2)")
+    add_carbody_args(q, with_fmax=False)   # FE modes up to 30 Hz, as the 3-D model
     q.add_argument("--no-progress", action="store_true", help="no progress bars")
     q.set_defaults(run=run)
 
@@ -82,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     cfg = StudyConfig(speed_kmh=args.speed_kmh, duration_s=duration, lead_in_s=LEAD_IN_S,
                       fs_hz=fs, actuator_weight=aw, jobs=jobs,
                       redesign_for_tr=args.redesign_tr,
-                      semi_active_lag=args.semi_active_lag,
+                      semi_active_lag=args.semi_active_lag, carbody=args.carbody,
                       hinf=HinfSettings(gamma_factor=args.gamma_factor,
                                         order=args.hinf_order or None))
     track = build_track(args, vehicle, LEAD_IN_S + duration)

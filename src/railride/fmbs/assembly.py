@@ -51,19 +51,10 @@ from .geometry import SIDE_NAMES, SIDES, VehicleGeometry
 
 GRAVITY = 9.81
 """Gravitational acceleration [m/s^2] (as the 9-DOF model)."""
-BEARING_STIFFNESS = 1.0e9
-"""Axle-box bearing: translational stiffness [N/m] (roller bearings ~1e9 N/m)."""
-BEARING_TILT_STIFFNESS = 1.0e7
-"""Axle-box bearing: stiffness against tilting about x and z [N m/rad]."""
-BEARING_DAMPING_RATIO = 0.05
-"""Damping ratio of the bearing penalty modes (several hundred Hz)."""
 STATIC_SUPPORT_STIFFNESS = (1.0e6, 1.0e6)
 """Supports used only while solving statics [N/m, N m/rad]: longitudinal at the car body
 and against the spin of each wheelset. Rolling along the track (longitudinal translation
 with wheel spin) has no stiffness, only creep damping, so statics would be singular."""
-AXLEBOX_INERTIA_TRANSVERSE_FACTOR = 1.0
-"""The vehicle file gives the axle-box inertia about the axle only; about x and z we take
-the same value times this factor [As]."""
 
 
 @dataclass
@@ -285,7 +276,7 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
                       k=sec.traction_link_bushing_stiffness)
 
     # --- wheelsets, axle-boxes, primary suspension, contacts ---------------------------------
-    i_box = ab.inertia_yy * AXLEBOX_INERTIA_TRANSVERSE_FACTOR
+    i_box = ab.inertia_transverse
     for i in range(4):
         j = geo.bogie_of_wheelset(i)
         bref, bbody = geo.bogie_cog[j], model.bogie_bodies[j]
@@ -302,10 +293,10 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
                                        f"axlebox{tag}")
             model.axlebox_nodes[tag] = anode
             # bearing: free about the axle (z of the axle frame); axle-box is marker 0
-            kb = np.diag([BEARING_STIFFNESS] * 3 + [BEARING_TILT_STIFFNESS,
-                                                    BEARING_TILT_STIFFNESS, 0.0])
-            cb = 2 * BEARING_DAMPING_RATIO * np.sqrt(kb * ab.mass)
-            cb[3:, 3:] = 2 * BEARING_DAMPING_RATIO * np.sqrt(kb[3:, 3:] * i_box)
+            kb = np.diag([ab.bearing_stiffness] * 3 + [ab.bearing_tilt_stiffness,
+                                                       ab.bearing_tilt_stiffness, 0.0])
+            cb = 2 * ab.bearing_damping_ratio * np.sqrt(kb * ab.mass)
+            cb[3:, 3:] = 2 * ab.bearing_damping_ratio * np.sqrt(kb[3:, 3:] * i_box)
             model.elements[f"brg{tag}"] = mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
                 markerNumbers=[_axle_frame_rig(mbs, abody, aref, aref),
                                _wheelset_rig(mbs, wbody, wref, aref)],
@@ -329,7 +320,8 @@ def build_vehicle(mbs, vehicle: Vehicle, carbody: Carbody, speed_ms: float,
             # wheel-rail contact
             n0 = loads["wheel"][i]
             con = WheelRailContact.at_load(n0, ws.wheel_radius, ws.contact_semi_distance,
-                                           ws.equivalent_conicity)
+                                           ws.equivalent_conicity, ws.contact_damping,
+                                           rail_crown_radius=ws.rail_crown_radius)
             model.contacts[tag] = con
             rbsd, lsd = add_wheel_contact(mbs, ground, wbody, wref, con, s, speed_ms,
                                           ws.inertia_yy, f"{tag}")

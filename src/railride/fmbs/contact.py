@@ -228,10 +228,12 @@ class WheelRailContact:
     def at_load(cls, static_load: float, wheel_radius: float, contact_semi_distance: float,
                 conicity: float, normal_damping: float = CONTACT_DAMPING,
                 poisson: float = STEEL_POISSON,
-                youngs_modulus: float = STEEL_YOUNGS_MODULUS) -> "WheelRailContact":
-        """Contact parameters from the geometry and the static wheel load [N]."""
-        hz = hertz_contact(static_load, wheel_radius, poisson=poisson,
-                           youngs_modulus=youngs_modulus)
+                youngs_modulus: float = STEEL_YOUNGS_MODULUS,
+                rail_crown_radius: float = RAIL_CROWN_RADIUS) -> "WheelRailContact":
+        """Contact parameters from the geometry and the static wheel load [N] (the vehicle
+        file gives ``normal_damping`` and ``rail_crown_radius``, ``[wheelset]``)."""
+        hz = hertz_contact(static_load, wheel_radius, rail_crown_radius=rail_crown_radius,
+                           poisson=poisson, youngs_modulus=youngs_modulus)
         c11, c22, c23 = kalker_coefficients(hz.a / hz.b, poisson)
         shear = youngs_modulus / (2.0 * (1.0 + poisson))
         ab = hz.a * hz.b

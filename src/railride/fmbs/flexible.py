@@ -11,8 +11,10 @@ body bolster / cross beam of a real car) fixed to the FE floor by three stiff Ca
 springs at the node patches above the two air springs and above the traction-link pin;
 air springs, secondary dampers, anti-roll bar and traction link act on the bolster at
 their real positions. The bolster makes the floor between its three patches move
-rigidly (as the stiff bolster of a real underframe does); its mass (:data:`BOLSTER_MASS`)
-is taken out of nothing (0.3 % extra mass, included in the reported vehicle mass).
+rigidly (as the stiff bolster of a real underframe does); its mass, connection stiffness,
+damping and patch radius are the vehicle file's ``[carbody.bolster]`` (the mass is extra,
+0.3 %, included in the reported vehicle mass), the pin patch sits under the traction link's
+body pin (``secondary.traction_link_length`` behind the bogie centre).
 Each patch is handed to the FFRF object as one averaged, massless mesh node
 (``add_ffrf_body(..., virtual_nodes=...)``): a marker over a 9-node patch costs Exudyn about
 4x a one-node marker, and the averaged node gives the same patch mean up to round-off
@@ -39,16 +41,8 @@ from exudyn.itemInterface import (LoadMassProportional, MarkerBodyMass, MarkerBo
 from ..errors import InputError
 from ..vehicle import Vehicle
 
-PATCH_RADIUS = 0.25
-"""Radius of the floor node patch of a bolster connection [m] (carbody_fe's interface radius)."""
-BOLSTER_MASS = 50.0
-"""Mass of each rigid bolster interface body [kg] (inertia of a 2.5 m x 0.3 m beam)."""
-BOLSTER_STIFFNESS = 1.0e9
-"""Stiffness of each bolster-to-floor connection in x, y and z [N/m]."""
-BOLSTER_DAMPING_RATIO = 0.05
-"""Damping ratio of the bolster connection modes (~1 kHz; numerically damped anyway)."""
-BOLSTER_PIN_OFFSET = -0.5
-"""x of the third bolster connection relative to the bogie centre [m] (the traction pin)."""
+BOLSTER_BEAM = (2.5, 0.3)
+"""Length and depth of the beam whose inertia each bolster body gets [m]."""
 MAX_FREQUENCY_HZ = 30.0
 """Highest flexible mode kept [Hz] (seed Section 2.2: modes up to 30 Hz)."""
 GRAVITY = 9.81
@@ -108,6 +102,8 @@ class FlexibleCarbody:
             raise InputError("the car-body mesh has no nodes at floor level "
                              f"{self.floor_z} m (carbody.shell.floor_height_above_rail)")
         self.n_flexible_modes = int(self.basis.n_modes)
+        self.bolster = vehicle.carbody.bolster
+        self.pin_offset = float(vehicle.secondary.traction_link_length)
         self.torsion_span_y = float(vehicle.secondary.air_spring_semi_spacing)
         lt = vehicle.bogie.semi_base
         self.bogie_x = (lt, -lt)
@@ -125,17 +121,17 @@ class FlexibleCarbody:
         self.bogie_loads = (weight * (lt + cx) / (2 * lt), weight * (lt - cx) / (2 * lt))
         self.bolsters: dict[int, tuple[int, np.ndarray]] = {}
         self.fe_mass = self.mass
-        self.mass = self.fe_mass + 2 * BOLSTER_MASS
+        self.mass = self.fe_mass + 2 * self.bolster.mass
 
     def _bolster_points(self, xb: float) -> tuple[tuple[float, float], ...]:
         """Floor points (x, y) of the three connections of the bolster at ``xb``."""
         return ((xb, self.torsion_span_y), (xb, -self.torsion_span_y),
-                (xb + BOLSTER_PIN_OFFSET, 0.0))
+                (xb - self.pin_offset, 0.0))
 
     def _patch(self, x: float, y: float) -> list[int]:
         p = self.nodes[self.floor]
         d = np.hypot(p[:, 0] - x, p[:, 1] - y)
-        sel = self.floor[d <= PATCH_RADIUS]
+        sel = self.floor[d <= self.bolster.patch_radius]
         if sel.size < 1:
             sel = self.floor[np.argsort(d)[:1]]
         return [int(i) for i in sel]
@@ -146,8 +142,9 @@ class FlexibleCarbody:
         if j not in self.bolsters:
             mbs, xb = self.mbs, self.bogie_x[j]
             ref = np.array([xb, 0.0, self.floor_z])
-            m = BOLSTER_MASS
-            inertia = [m * 2.5 ** 2 / 12, m * 0.3 ** 2 / 12, m * 2.5 ** 2 / 12]
+            m = self.bolster.mass
+            bl, bd = BOLSTER_BEAM
+            inertia = [m * bl ** 2 / 12, m * bd ** 2 / 12, m * bl ** 2 / 12]
             node = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(ref) + [0.0] * 3))
             body = mbs.AddObject(ObjectRigidBody(mass=m, inertia=inertia + [0.0] * 3,
                                                  nodeNumber=node, name=f"bolster{j + 1}"))
@@ -155,8 +152,8 @@ class FlexibleCarbody:
             mbs.AddLoad(LoadMassProportional(markerNumber=mm, loadVector=[0.0, 0.0, -GRAVITY]))
             share = self.bogie_loads[j]
             loads = (0.5 * share, 0.5 * share, 0.0)
-            k = BOLSTER_STIFFNESS
-            c = 2.0 * BOLSTER_DAMPING_RATIO * np.sqrt(k * m / 3.0)
+            k = self.bolster.stiffness
+            c = 2.0 * self.bolster.damping_ratio * np.sqrt(k * m / 3.0)
             for (px, py), load in zip(self._bolster_points(xb), loads):
                 nodes = self._patch(px, py)
                 centre = self.nodes[nodes].mean(axis=0)
@@ -198,7 +195,7 @@ class FlexibleCarbody:
     def description(self) -> dict:
         b = self.basis
         return {"type": "ffrf", "mass_kg": self.mass, "fe_mass_kg": self.fe_mass,
-                "bolster_mass_kg": BOLSTER_MASS, "cog_m": self.cog.tolist(),
+                "bolster_mass_kg": self.bolster.mass, "cog_m": self.cog.tolist(),
                 "n_flexible_modes": self.n_flexible_modes, "n_nodes": int(self.nodes.shape[0]),
                 "basis_key": str(b.key),
                 "modes": [{"f_hz": float(f), "zeta": float(z), "label": str(lab)}

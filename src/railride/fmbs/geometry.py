@@ -4,14 +4,14 @@ All positions are in the track-following frame at static equilibrium: x forward 
 car-body centre, y to the left, z up from the top of the rail. Bogie 1 is the front bogie
 (x = +Lt); wheelsets 1-4 from the front; side ``+1`` is the left side.
 
-Values the vehicle file does not hold are module constants here (each with its reason);
-the fmbs report proposes them as vehicle-file keys.
+Every position comes from the vehicle file (element ends in ``[primary]``, ``[secondary]``);
+nothing is a module constant.
 
 Car-body ends of the elements are on the floor (``carbody.shell.floor_height_above_rail``),
 where the FE shell has nodes, for the rigid and the flexible car body alike (so the two
 differ only in flexibility): air springs (their bogie end at ``air_spring_height``),
 vertical and lateral dampers. The traction-link pin hangs below the floor at
-:data:`TRACTION_LINK_HEIGHT` (a rigid extension of the underframe).
+``secondary.traction_link_height`` (a rigid extension of the underframe).
 """
 
 from __future__ import annotations
@@ -26,31 +26,6 @@ from ..vehicle import Vehicle
 SIDES = (1, -1)
 """Left (+1) and right (-1)."""
 SIDE_NAMES = {1: "L", -1: "R"}
-
-# --- heights and offsets not in the vehicle file [As] -----------------------------------
-PRIMARY_SPRING_HEIGHT_ABOVE_AXLE = 0.17
-"""Height of the primary coil spring's force point above the axle centre [m] (mid-height
-of a ~0.3 m coil sitting on the axle-box top)."""
-PRIMARY_DAMPER_LENGTH = 0.35
-"""Primary vertical damper: lower eye on the axle-box at axle height, upper eye on the
-side beam this much higher [m]."""
-TRACTION_ROD_LENGTH = 0.35
-"""Primary traction rod between axle-box (axle height) and side beam, pointing to the
-bogie centre [m]."""
-SECONDARY_DAMPER_LOWER_HEIGHT = 0.55
-"""Secondary vertical damper, lower eye on the bogie frame [m above rail]."""
-LATERAL_DAMPER_HEIGHT: float | None = None
-"""Secondary lateral damper (horizontal, bogie bracket to body bracket) [m above rail];
-None: at floor level (its body end is on the floor)."""
-LATERAL_DAMPER_HALF_LENGTH = 0.30
-"""Half the length of the lateral damper; its eyes sit at y = -/+ this value [m]."""
-ANTI_ROLL_BAR_HEIGHT = 0.80
-"""Height at which the anti-roll bar's torsion acts between bogie and body [m]."""
-TRACTION_LINK_HEIGHT = 0.75
-"""Traction link (bogie centre pivot to body pin) height [m above rail]: it sets the
-lever of longitudinal traction forces about the bogie and body pitch axes."""
-TRACTION_LINK_LENGTH = 0.50
-"""Length of the longitudinal traction link; the body pin is rearward of the bogie centre."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +50,14 @@ class VehicleGeometry:
     air_spring_semi_spacing: float
     air_spring_height: float
     secondary_damper_semi_spacing: float
+    primary_spring_height_above_axle: float
+    primary_damper_length: float
+    traction_rod_length: float
+    secondary_damper_lower_height: float
+    lateral_damper_half_length: float
+    anti_roll_bar_height: float
+    traction_link_height: float
+    traction_link_length: float
 
     @classmethod
     def from_vehicle(cls, vehicle: Vehicle) -> "VehicleGeometry":
@@ -93,6 +76,14 @@ class VehicleGeometry:
             air_spring_semi_spacing=vehicle.secondary.air_spring_semi_spacing,
             air_spring_height=vehicle.secondary.air_spring_height,
             secondary_damper_semi_spacing=vehicle.secondary.vertical_damper_semi_spacing,
+            primary_spring_height_above_axle=vehicle.primary.spring_height_above_axle,
+            primary_damper_length=vehicle.primary.damper_length,
+            traction_rod_length=vehicle.primary.traction_rod_length,
+            secondary_damper_lower_height=vehicle.secondary.damper_lower_height,
+            lateral_damper_half_length=vehicle.secondary.lateral_damper_half_length,
+            anti_roll_bar_height=vehicle.secondary.anti_roll_bar_height,
+            traction_link_height=vehicle.secondary.traction_link_height,
+            traction_link_length=vehicle.secondary.traction_link_length,
         )
 
     @staticmethod
@@ -112,20 +103,20 @@ class VehicleGeometry:
 
     def primary_spring_point(self, i: int, side: int) -> np.ndarray:
         p = self.axlebox_centre(i, side)
-        return p + np.array([0.0, 0.0, PRIMARY_SPRING_HEIGHT_ABOVE_AXLE])
+        return p + np.array([0.0, 0.0, self.primary_spring_height_above_axle])
 
     def primary_damper_ends(self, i: int, side: int) -> tuple[np.ndarray, np.ndarray]:
         """(lower end on the axle-box, upper end on the bogie)."""
         c = self.wheelset_centre[i]
         low = np.array([c[0], side * self.primary_damper_semi_spacing, c[2]])
-        return low, low + np.array([0.0, 0.0, PRIMARY_DAMPER_LENGTH])
+        return low, low + np.array([0.0, 0.0, self.primary_damper_length])
 
     def traction_rod_ends(self, i: int, side: int) -> tuple[np.ndarray, np.ndarray]:
         """(end on the axle-box, end on the bogie side beam towards the bogie centre)."""
         c = self.wheelset_centre[i]
         xb = self.bogie_cog[self.bogie_of_wheelset(i)][0]
         box = np.array([c[0], side * self.traction_rod_semi_spacing, c[2]])
-        return box, box + np.array([np.sign(xb - c[0]) * TRACTION_ROD_LENGTH, 0.0, 0.0])
+        return box, box + np.array([np.sign(xb - c[0]) * self.traction_rod_length, 0.0, 0.0])
 
     def air_spring_point(self, j: int, side: int) -> np.ndarray:
         """Bogie end (seat) of the air spring."""
@@ -141,24 +132,23 @@ class VehicleGeometry:
         """(lower end on the bogie, upper end on the car body at floor level)."""
         x = self.bogie_cog[j][0]
         y = side * self.secondary_damper_semi_spacing
-        return (np.array([x, y, SECONDARY_DAMPER_LOWER_HEIGHT]),
+        return (np.array([x, y, self.secondary_damper_lower_height]),
                 np.array([x, y, self.floor_height]))
 
     def lateral_damper_ends(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """(end on the bogie, end on the car body): horizontal, along y."""
         x = self.bogie_cog[j][0]
-        z = self.floor_height if LATERAL_DAMPER_HEIGHT is None else LATERAL_DAMPER_HEIGHT
-        return (np.array([x, -LATERAL_DAMPER_HALF_LENGTH, z]),
-                np.array([x, LATERAL_DAMPER_HALF_LENGTH, z]))
+        z, h = self.floor_height, self.lateral_damper_half_length
+        return np.array([x, -h, z]), np.array([x, h, z])
 
     def anti_roll_bar_point(self, j: int) -> np.ndarray:
-        return np.array([self.bogie_cog[j][0], 0.0, ANTI_ROLL_BAR_HEIGHT])
+        return np.array([self.bogie_cog[j][0], 0.0, self.anti_roll_bar_height])
 
     def traction_link_ends(self, j: int) -> tuple[np.ndarray, np.ndarray]:
         """(pivot on the bogie centre, pin on the car body rearward of it)."""
         x = self.bogie_cog[j][0]
-        return (np.array([x, 0.0, TRACTION_LINK_HEIGHT]),
-                np.array([x - TRACTION_LINK_LENGTH, 0.0, TRACTION_LINK_HEIGHT]))
+        z = self.traction_link_height
+        return np.array([x, 0.0, z]), np.array([x - self.traction_link_length, 0.0, z])
 
     def floor_point(self, x: float) -> np.ndarray:
         """Point on the car-body centreline at floor level."""

@@ -42,9 +42,6 @@ from .control_hook import ActuatorInput
 from .inputs import ContactMonitor, RailInputs
 from .sensors import SensorSet, add_sensors, collect_signals
 
-FLANGE_CLEARANCE_M = 7.0e-3
-"""Lateral wheelset play before flange contact [m] (S1002/UIC60, 1435 mm, ~7 mm); the
-contact model has no flange, so runs beyond it are flagged in the metadata."""
 LEAD_IN_S = 5.0
 """Default lead-in excluded from the analysis [s] (as the 9-DOF runs)."""
 RAMP_FRACTION = 0.4
@@ -311,9 +308,9 @@ class FmbsVehicle:
         if lost:
             warnings.warn(f"wheel-rail contact lost during the run: {lost} (wheels released, "
                           "no tensile contact forces)", UserWarning, stacklevel=2)
-        if y_rel_max > FLANGE_CLEARANCE_M:
+        if y_rel_max > self.vehicle.wheelset.flange_clearance:
             warnings.warn(f"a wheelset moved {y_rel_max * 1e3:.1f} mm from the track centre, "
-                          f"beyond the flange clearance ({FLANGE_CLEARANCE_M * 1e3:.0f} mm); "
+                          f"beyond the flange clearance ({self.vehicle.wheelset.flange_clearance * 1e3:.0f} mm); "
                           "the contact model has no flange contact", UserWarning, stacklevel=2)
         meta = self.metadata()
         meta.update({
@@ -325,7 +322,7 @@ class FmbsVehicle:
             "min_linear_wheel_load_n": float(min_force.min()),
             "contact": {"lost": bool(lost), "wheels": lost},
             "max_lateral_wheelset_displacement_m": y_rel_max,
-            "flange_clearance_exceeded": y_rel_max > FLANGE_CLEARANCE_M,
+            "flange_clearance_exceeded": y_rel_max > self.vehicle.wheelset.flange_clearance,
             "wall_time_s": wall,
             "realtime_factor": sim_time / wall if wall > 0 else math.inf,
             "steps": n_steps,

@@ -131,7 +131,6 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
     """The longitudinal elements of ``vehicle`` at the 3-D model's positions
     (:mod:`railride.fmbs.geometry`)."""
     from ..carbody_fe.buildup import carbody_mass_properties
-    from ..fmbs import geometry as g3
 
     ws, ab, sec, pri = vehicle.wheelset, vehicle.axlebox, vehicle.secondary, vehicle.primary
     m_w = ws.mass + 2 * ab.mass + (ws.inertia_yy + 2 * ab.inertia_yy) / ws.wheel_radius ** 2
@@ -139,12 +138,12 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
     c_anchor = 2 * 0.7 * np.sqrt(k_anchor * vehicle.total_mass / 4)
     return Longitudinal(
         z_carbody=float(carbody_mass_properties(vehicle).cog[2]),
-        z_bogie=vehicle.bogie.cog_height, z_link=g3.TRACTION_LINK_HEIGHT,
-        x_link_offset=-g3.TRACTION_LINK_LENGTH, k_link=sec.traction_link_bushing_stiffness,
+        z_bogie=vehicle.bogie.cog_height, z_link=sec.traction_link_height,
+        x_link_offset=-sec.traction_link_length, k_link=sec.traction_link_bushing_stiffness,
         z_air_bogie=sec.air_spring_height,
         z_air_body=vehicle.carbody.shell.floor_height_above_rail,
         k_air=sec.air_spring_stiffness_x,
-        z_primary_spring=ws.wheel_radius + g3.PRIMARY_SPRING_HEIGHT_ABOVE_AXLE,
+        z_primary_spring=ws.wheel_radius + pri.spring_height_above_axle,
         k_primary_spring=pri.spring_stiffness_x, z_rod=ws.wheel_radius,
         k_rod=pri.traction_rod_stiffness, wheelset_mass=float(m_w),
         anchor_stiffness=float(k_anchor), anchor_damping=float(c_anchor))
@@ -266,7 +265,6 @@ def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
     traction pin; the pin's motion is the rigid-body fit of the three patch means.
     """
     from ..carbody_fe.buildup import rigid_fit
-    from ..fmbs import flexible as f3, geometry as g3
 
     nodes = np.asarray(b.nodes)
     modes = np.asarray(b.modes)
@@ -276,15 +274,16 @@ def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
     out = []
     pins, airs = [], []
     for xb in (vehicle.bogie.semi_base, -vehicle.bogie.semi_base):
-        pts = [(xb, ys), (xb, -ys), (xb + f3.BOLSTER_PIN_OFFSET, 0.0)]
+        sec = vehicle.secondary
+        pts = [(xb, ys), (xb, -ys), (xb - sec.traction_link_length, 0.0)]
         patches = []
         for px, py in pts:
             d = np.hypot(nodes[floor, 0] - px, nodes[floor, 1] - py)
-            sel = floor[d <= f3.PATCH_RADIUS]
+            sel = floor[d <= vehicle.carbody.bolster.patch_radius]
             patches.append(sel if sel.size else floor[[np.argmin(d)]])
         centres = np.array([nodes[p].mean(axis=0) for p in patches])
         disp = np.stack([modes[p].mean(axis=0) for p in patches])      # (3, 3, n)
-        pin = np.array([xb - g3.TRACTION_LINK_LENGTH, 0.0, g3.TRACTION_LINK_HEIGHT])
+        pin = np.array([xb - sec.traction_link_length, 0.0, sec.traction_link_height])
         fit = rigid_fit(centres, pin)                                    # (6, 9)
         pins.append(fit[0] @ disp.reshape(9, -1))
         airs.append(0.5 * (disp[0, 0] + disp[1, 0]))

@@ -108,7 +108,8 @@ def speed_sweep(result: dict[str, Any], out: Path) -> Path:
             fm = [(s, f[pos]) for s, f, _ in pts if f]
             ax.plot([s for s, _ in fm], [v for _, v in fm], "o-", color=color,
                     label=SCHEME_LABELS[scheme])
-            ax.plot([s for s, _, _ in pts], [n[pos] for _, _, n in pts], "x--", color=color,
+            nd = [(s, n[pos]) for s, _, n in pts if n]     # None: unstable on that model
+            ax.plot([s for s, _ in nd], [v for _, v in nd], "x--", color=color,
                     alpha=0.6)
         ax.set_xlabel("speed [km/h]")
         ax.set_ylabel("Wk-weighted RMS [m/s$^2$]")

@@ -176,12 +176,17 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
         devices = ControlPlant.from_vehicle(nominal, case["scheme"]).devices
         actuators = ActuatorInput(ZeroForce(len(devices), 1.0 / common["fs_hz"]), stage)
     elif case["scheme"] != "passive":
-        ctrl = design(common, case["scheme"], case["controller"], case["sf"])
+        try:
+            ctrl = design(common, case["scheme"], case["controller"], case["sf"])
+        except (DesignError, ValueError, np.linalg.LinAlgError) as exc:
+            # a synthesis that fails on this design model: recorded, the sweep goes on
+            return {"failed": f"design: {type(exc).__name__}: {exc}".splitlines()[0]}
         stage = stage_of(case["scheme"])
         actuators = ActuatorInput(Controller(ctrl), stage)
         devices = ControlPlant.from_vehicle(nominal, case["scheme"]).devices
-        # The nominal design on the (perturbed) 9-DOF plant: loop spectral radius and comfort.
-        plant = ControlPlant.from_vehicle(vehicle, f"active-{stage}")
+        # The nominal design on the (perturbed) design-model plant: spectral radius, comfort.
+        plant = ControlPlant.from_vehicle(vehicle, f"active-{stage}",
+                                          carbody=common.get("design_model", "beam"))
         extra["ninedof_spectral_radius"] = float(spectral_radius(plant.discretise(ctrl.dt_s), ctrl))
         if variant:
             extra["ninedof_rms_wk"] = _ninedof_closed_loop_wk(common, case, vehicle, ctrl)
@@ -207,13 +212,20 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
 
 def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicle: Vehicle,
                             ctrl: ControllerMatrices) -> dict[str, float] | None:
-    """Wk RMS front/centre of a controller on a (perturbed) 9-DOF vehicle, or None if the
-    loop diverges."""
+    """Wk RMS front/centre of a controller on a (perturbed) design-model vehicle, or None if
+    the loop is unstable or diverges."""
     fs = float(common["fs_hz"])
     wi, _ = _inputs(common, case["speed_kmh"], vehicle, fs)
-    run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, case["scheme"]), ctrl)
-    res = next(iter_closed_loop([run], wi.displacement, wi.velocity, fs, common["lead_in_s"],
-                                outputs=["acc_front", "acc_centre", "acc_rear"], strict=False))
+    run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, case["scheme"],
+                                                   carbody=common.get("design_model", "beam")),
+                         ctrl)
+    try:
+        res = next(iter_closed_loop([run], wi.displacement, wi.velocity, fs,
+                                    common["lead_in_s"],
+                                    outputs=["acc_front", "acc_centre", "acc_rear"],
+                                    strict=False))
+    except DesignError:
+        return None
     wk = ride_metrics(res)["rms_wk"]
     return {p: wk[p] for p in POSITIONS} if all(math.isfinite(v) for v in wk.values()) else None
 

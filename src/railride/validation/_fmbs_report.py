@@ -48,9 +48,10 @@ def summary_table(result: dict[str, Any]) -> str:
         lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(m_f)} | {_f(m_c)} | {_f(f_f)} | "
                      f"{_f(f_c)} | {ch_f} | {ch_c} | {seed} |")
     lines.append("")
-    lines.append("9-DOF: the seed's beam model; matched: the FE-matched simplified model (the "
-                 "same controllers, designed on the beam model; blank where the design is "
-                 "unstable on it).")
+    design = result.get("controllers", {}).get("design_model", "beam")
+    lines.append("9-DOF: the seed's beam model; matched: the FE-matched simplified model; both "
+                 f"run the same controllers, designed on the {design} model (— where a design "
+                 "is unstable on that model).")
     return "\n".join(lines)
 
 
@@ -193,7 +194,8 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "## Agreement of the passive models below 15 Hz", "", _agreement_table(result), "",
             "## What differs between the models", "", _differences_table(result), "",
             "## Speed sweep, 3-D model (Wk RMS front / centre [m/s²])", "", _sweep_table(result),
-            "", "## Robustness (controllers designed on the nominal 9-DOF model)", "",
+            "", f"## Robustness (controllers designed on the nominal "
+            f"{result.get('controllers', {}).get('design_model', 'beam')} design model)", "",
             _robust_table(result), "", "## Figures", "",
             *[f"![{p.stem}]({p.name})" for p in figs], "",
             f"Wall time {meta.get('wall_time_s', 0):.0f} s; versions: {meta.get('versions', {})}.",

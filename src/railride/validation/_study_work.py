@@ -44,13 +44,15 @@ class DesignJob:
 _STATE: dict[str, Any] = {}
 
 
-def init_worker(vehicle_dict: dict, w: np.ndarray | None) -> None:
-    """Pool initializer: the vehicle and the wheelset inputs (8, n) for this process."""
+def init_worker(vehicle_dict: dict, w: np.ndarray | None, carbody: str = "beam") -> None:
+    """Pool initializer: the vehicle, the wheelset inputs (8, n) and the simplified model's
+    car body (``beam`` or ``fe``) for this process."""
     from ..control._threads import set_blas_threads
 
     set_blas_threads(1)
     _STATE["vehicle"] = vehicle_from_dict(vehicle_dict, "<study>")
     _STATE["w"] = w
+    _STATE["carbody"] = carbody
 
 
 def _vehicle() -> Vehicle:
@@ -72,7 +74,8 @@ def run_design_job(job: DesignJob) -> list[tuple[tuple[float, float], Controller
     guess, prev_sf = 0.1, None          # near the optimum of the default weights at SF 0.3
     bases: dict[float, Any] = {}
     for sf, tr in job.points:
-        plant = ControlPlant.from_vehicle(v, active_scheme(job.stage), tr)
+        plant = ControlPlant.from_vehicle(v, active_scheme(job.stage), tr,
+                                          carbody=_STATE.get("carbody", "beam"))
         t0 = time.perf_counter()
         if job.controller == "lqg":
             c = design_lqg(plant, sf, job.fs_hz, job.lqg)
@@ -125,7 +128,8 @@ def run_sim_group(cases: list[dict[str, Any]],
     for case, ctrl in zip(cases, controllers):
         key = (case["scheme"], case["tr_s"])
         if key not in plants:
-            plants[key] = ControlPlant.from_vehicle(v, case["scheme"], case["tr_s"])
+            plants[key] = ControlPlant.from_vehicle(v, case["scheme"], case["tr_s"],
+                                                    carbody=_STATE.get("carbody", "beam"))
         plant = plants[key]
         law = (SemiActiveLaw.from_mechatronic(v.mechatronic, case.get("semi_active_lag",
                                                                       "coefficient"))
@@ -153,7 +157,8 @@ def passive_record(w: np.ndarray, fs_hz: float, lead_in_s: float) -> dict[str, A
     """Metrics of the passive car on the same inputs."""
     from ..ninedof.run import simulate_passive
 
-    res = simulate_passive(_vehicle(), w[:4], w[4:], fs_hz, lead_in_s)
+    res = simulate_passive(_vehicle(), w[:4], w[4:], fs_hz, lead_in_s,
+                           carbody=_STATE.get("carbody", "beam"))
     return metrics(res, ())
 
 

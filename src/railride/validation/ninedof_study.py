@@ -78,6 +78,8 @@ class StudyConfig:
         pushes) or ``"force"`` (the seed's Eq. 9 read literally: the clipped force lags and
         can push briefly; for reproducing Table 2), see
         :class:`railride.control.actuators.SemiActiveLaw`
+    carbody : car body of the simplified model, ``"beam"`` (the seed's) or ``"fe"`` (the
+        FE-matched model, :func:`railride.ninedof.parameters_from_vehicle`)
     jobs : worker processes (1: all in this process)
     """
 
@@ -95,12 +97,15 @@ class StudyConfig:
     hinf: HinfSettings = field(default_factory=HinfSettings)
     measurement_noise: float = 1e-8
     semi_active_lag: str = "coefficient"
+    carbody: str = "beam"
     jobs: int = 1
 
     def __post_init__(self) -> None:
         if 10.0 not in [float(t) for t in self.response_times_ms]:
             raise InputError(f"response times {self.response_times_ms} ms: expected them to "
                              "include the 10 ms reference")
+        if self.carbody not in ("beam", "fe"):
+            raise InputError(f"car body {self.carbody!r}: expected beam or fe")
         if self.semi_active_lag not in ("coefficient", "force"):
             raise InputError(f"semi-active lag {self.semi_active_lag!r}: expected coefficient "
                              "or force")
@@ -184,7 +189,7 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
               "speed_kmh": cfg.speed_kmh, "duration_s": cfg.duration_s,
               "lead_in_s": cfg.lead_in_s, "fs_hz": cfg.fs_hz, "lqg": asdict(lqg),
               "hinf": asdict(cfg.hinf), "weights": weights.to_dict(),
-              "semi_active_lag": cfg.semi_active_lag}
+              "semi_active_lag": cfg.semi_active_lag, "carbody": cfg.carbody}
     store = CaseStore(out / "cases", STUDY_TAG)
     specs = _cases(cfg)
     keyed = [{"common": common, **s} for s in specs]
@@ -195,7 +200,7 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
     vdict = vehicle.to_dict()
     timing = {"design_s": 0.0, "simulation_s": 0.0, "compute_s": 0.0}
     with blas_threads(1):
-        work.init_worker(vdict, w)             # this process works too (jobs = 1, passive)
+        work.init_worker(vdict, w, cfg.carbody)  # this process works too (jobs = 1, passive)
         if passive is None:
             passive = work.passive_record(w, cfg.fs_hz, cfg.lead_in_s)
             store.put(pas_key, passive)
@@ -291,7 +296,7 @@ def _compute(todo: list[int], specs: list[dict], keyed: list[dict], records: lis
         for i in idx:
             s = specs[i]
             cases.append({**s, "fs_hz": cfg.fs_hz, "lead_in_s": cfg.lead_in_s,
-                          "semi_active_lag": cfg.semi_active_lag})
+                          "semi_active_lag": cfg.semi_active_lag, "carbody": cfg.carbody})
             ctrls.append(designs[(_stage(s), s["controller"], s["sf"],
                                   s.get("design_tr_s", s["tr_s"]))])
         return cases, ctrls
@@ -314,7 +319,7 @@ def _compute(todo: list[int], specs: list[dict], keyed: list[dict], records: lis
                 finish(idx, work.run_sim_group(*task(idx)))
             return
         with ProcessPoolExecutor(max_workers=cfg.jobs, initializer=work.init_worker,
-                                 initargs=(vdict, w)) as pool:
+                                 initargs=(vdict, w, cfg.carbody)) as pool:
             # At most `jobs` tasks in flight, so a batch that becomes ready is not queued
             # behind dozens of short runs: semi-active batches (long) go first.
             futs: dict = {}
