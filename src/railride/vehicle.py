@@ -64,7 +64,7 @@ class CarbodyShell:
     window_count_per_side: int = _nonneg("-")
     window_width: float = _pos("m")
     window_height: float = _pos("m")
-    # added for railride.carbody_fe (issue 3): opening layout and panel bending stiffness
+    # opening layout and panel bending stiffness (railride.carbody_fe)
     window_sill_height: float = _pos("m")
     door_count_per_side: int = _nonneg("-")
     door_width: float = _pos("m")
