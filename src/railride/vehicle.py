@@ -357,10 +357,12 @@ class StageDamping:
 
     Passive: the file's dampers and the air springs' own damping. Where a mechatronic
     stage replaces the dampers, the stage keeps only the residual damping of the
-    ``[mechatronic]`` table (seed Section 4: 10 kN s/m per bogie, which is the air springs'
-    own damping, and 1 kN s/m per wheelset), split equally over the elements: in the
-    secondary stage all of it on the air springs, the vertical dampers removed; in the
-    primary stage all of it on the (removed) dampers' places. The 9-DOF model sums these
+    ``[mechatronic]`` table (seed Section 4: 10 kN s/m per bogie, "the minor damping effects
+    due to the passive air spring", and 1 kN s/m per wheelset), split equally over the
+    elements: in the secondary stage all of it on the air springs, the vertical dampers
+    removed; in the primary stage all of it on the (removed) dampers' places. (Table A's
+    air-spring damping, 10 kN s/m, is read per air spring, i.e. 20 kN s/m per bogie in the
+    passive car; the seed's residual is applied as the seed states it.) The 9-DOF model sums these
     per bogie / wheelset, the 3-D model applies them per element.
     """
 

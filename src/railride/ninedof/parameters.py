@@ -133,7 +133,7 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
     from ..carbody_fe.buildup import carbody_mass_properties
 
     ws, ab, sec, pri = vehicle.wheelset, vehicle.axlebox, vehicle.secondary, vehicle.primary
-    m_w = ws.mass + 2 * ab.mass + (ws.inertia_yy + 2 * ab.inertia_yy) / ws.wheel_radius ** 2
+    m_w = ws.mass + 2 * ab.mass + ws.inertia_yy / ws.wheel_radius ** 2   # axle-boxes don't spin
     k_anchor = vehicle.total_mass * (2 * np.pi * ANCHOR_HZ) ** 2 / 4
     c_anchor = 2 * 0.7 * np.sqrt(k_anchor * vehicle.total_mass / 4)
     return Longitudinal(
@@ -269,7 +269,7 @@ def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
     nodes = np.asarray(b.nodes)
     modes = np.asarray(b.modes)
     zf = vehicle.carbody.shell.floor_height_above_rail
-    floor = np.flatnonzero(np.abs(nodes[:, 2] - zf) < 1e-6)
+    floor = np.flatnonzero(np.abs(nodes[:, 2] - zf) < 1e-3)   # as carbody.SURFACE_TOLERANCE
     ys = vehicle.secondary.air_spring_semi_spacing
     out = []
     pins, airs = [], []
