@@ -75,7 +75,7 @@ def test_iso8041_annex_b(name):
 
 
 def test_notes_values():
-    # /work/shared/NOTES.md: |Wk| = 0.482 at 1 Hz, 1.036 at 8 Hz, 0.769 at 16 Hz (3 decimals).
+    # ISO 2631-1 Wk from its Hh Hl Ht Hs definition: |Wk| = 0.482 at 1 Hz, 1.036 at 8 Hz, 0.769 at 16 Hz.
     wk = weighting("wk")
     np.testing.assert_allclose(wk.magnitude([1.0, 8.0, 16.0]), [0.482, 1.036, 0.769], atol=5e-4)
 

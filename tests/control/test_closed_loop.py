@@ -180,7 +180,7 @@ def test_semi_active_dampers_never_push_in_valve_mode(plants, inputs, lqg_semi,
             np.testing.assert_allclose(F[:, 1:], a * F[:, :-1] + (1 - a) * u[:, :-1],
                                        rtol=0, atol=1e-8 * np.abs(F).max())
             assert f"damping_{plant.devices[0]}" not in res.signals
-    # force lag: about 8 % (secondary) and 25 % (primary) of the samples push (NOTES.md)
+    # force lag: about 8 % (secondary) and 25 % (primary) of the samples push
     assert 0.02 < shares[("secondary", "force")] < 0.15
     assert 0.10 < shares[("primary", "force")] < 0.35
     assert results[0].metadata["scheme"] == "semi-active-secondary"

@@ -76,7 +76,7 @@ def test_fitted_track_weights_follow_the_wheel_inputs(hinf_weights):
 
 
 def test_rank_conditions_catch_a_strictly_proper_actuator_weight_fast(plants, hinf_weights):
-    # NOTES.md: D12 = 0 made sb10ad spin 33-36 s and fail; we refuse before calling it.
+    # D12 = 0 makes sb10ad spin and fail (docs/pitfalls.md); we refuse before calling it.
     bad = HinfWeights(hinf_weights.track, ActuatorWeight(), NoiseWeight())
     gp = generalised_plant(plants["active-secondary"], 1.0, bad)
     P = gp.P
@@ -94,7 +94,7 @@ def test_hinf_design_meets_its_gamma_and_the_gamma_rule(design, plants, hinf_wei
     # achieved: the grid peak and the exact norm (ab13dd) of our own closed loop <= gamma
     assert info["peak"] <= info["gamma"] * (1 + 1e-3)
     assert info["norm_full_order"] <= info["gamma"] * (1 + 1e-3)
-    assert info["controller_stable"]                 # at 1.5 x the optimum (NOTES.md)
+    assert info["controller_stable"]                 # at 1.5 x the optimum (docs/pitfalls.md)
     assert info["spectral_radius"] < 1.0
     assert info["order"] == 30 and info["reduced"]
     assert design.measurement_names == ("acc_front", "acc_centre", "acc_rear")

@@ -71,7 +71,7 @@ def test_active_secondary_lqg_reduces_wk_rms_and_semi_active_is_between(plants, 
 
 
 def test_small_measurement_noise_recovers_full_state_feedback(plants, inputs):
-    # NOTES.md: with small measurement noise the LQG recovers the full-state result. The
+    # With small measurement noise the LQG recovers the full-state result. The
     # full-state loop is the regulator on the true states (no observer).
     plant = plants["active-secondary"]
     lqg = design_lqg(plant, 1.0, FS)

@@ -37,7 +37,7 @@ def test_hertz_elliptic_limit_converges_to_circle():
 
 
 def test_wheel_rail_values_in_the_expected_range():
-    # NOTES.md: 860 mm wheel on UIC60 at 60-80 kN: Hertz tangent stiffness 1.2-1.3e9 N/m;
+    # Published values for an 860 mm wheel on UIC60 at 60-80 kN: Hertz tangent stiffness 1.2-1.3e9 N/m;
     # linear Kalker f11 ~ 12 MN, f22 ~ 10.8 MN, f23 ~ 27 kN m (other profile radii). The
     # conical tread (flat transversally) on the 300 mm crown gives slightly smaller values.
     for load, lo, hi in ((60e3, 1.15e9, 1.25e9), (80e3, 1.25e9, 1.35e9)):

@@ -73,7 +73,7 @@ def test_mass_and_cog_come_from_build_up(params):
 
 
 def test_bending_frequencies_follow_eq4(params):
-    # NOTES.md: Eq. 4 with the given beta L gives 9.0, 24.8, 48.6 Hz.
+    # Seed Eq. 4 with the given beta L: f_i = f_1 (beta_i L / beta_1 L)^2 = 9.0, 24.8, 48.6 Hz.
     np.testing.assert_allclose(params.bending_frequencies_hz, [9.0, 24.8, 48.6], rtol=2e-3)
     # Eq. 4: xi_i proportional to omega_i.
     cb = load_vehicle().carbody
@@ -90,7 +90,7 @@ def test_bending_shapes_unit_mean_square_and_notes_values():
     x = np.linspace(0, L, 40001)
     for b in BETA_L:
         assert np.trapezoid(bending_shape(x, b, L) ** 2, x) / L == pytest.approx(1.0, abs=1e-4)
-    # NOTES.md, Lc = 26 m, bogie at 3.5 m from the end: Y1 = 0.761, centre -1.216.
+    # Seed Eq. 2 evaluated for Lc = 26 m, bogie at 3.5 m from the end: Y1 = 0.761, centre -1.216.
     assert bending_shape(3.5, BETA_L[0], L) == pytest.approx(0.761, abs=1e-3)
     assert bending_shape(13.0, BETA_L[0], L) == pytest.approx(-1.216, abs=1e-3)
 

@@ -1,4 +1,4 @@
-"""The time-domain and frequency-domain Wk RMS of the 9-DOF model agree (issue 2: 3 %)."""
+"""The time-domain and frequency-domain Wk RMS of the 9-DOF model agree (within 3 %)."""
 
 from __future__ import annotations
 

@@ -17,7 +17,7 @@ from railride.track import (
     temporal_psd,
 )
 
-# Hand-computed from the formulas in shared/NOTES.md / the brief (psd.py docstring), written
+# Hand-computed from the formulas in the psd.py docstring, written
 # out term by term so each number can be checked with a pocket calculator:
 #   FRA: k = 0.25, Oc = 0.8245 (Oc^2 = 0.67980), A in cm^2 * 1e-4 -> m^2.
 #   ORE: Oc = 0.8246, Or = 0.0206, Os = 0.4380, b = 0.75.

@@ -184,8 +184,7 @@ class EquippedShell:
         for att in self.attachments:
             if not att.rigid:
                 continue
-            _, d = self._coupling(att)
-            foot = (DOF_PER_NODE * np.asarray(att.footprint)[:, None] + np.arange(3)).ravel()
+            foot = self._coupling(att)[0][6:]
             for i in range(6):
                 for j, col in enumerate(foot):
                     rows.append(DOF_PER_NODE * att.node + i)

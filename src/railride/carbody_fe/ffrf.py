@@ -1,6 +1,6 @@
 """Exudyn ObjectFFRFreducedOrder from a :class:`~railride.carbody_fe.basis.ModalBasis`.
 
-Route (NOTES.md, Exudyn 1.13): Exudyn's FEMinterface assumes 3 translational DOFs per node,
+Route (docs/pitfalls.md, Exudyn 1.13): Exudyn's FEMinterface assumes 3 translational DOFs per node,
 the shell has 6. The modes are computed on the full shell model; the FEM interface gets the
 translational rows of the modes (``modeBasis``) and the lumped translational nodal masses
 (``massMatrix``, which give the rigid-body inertia terms). After building

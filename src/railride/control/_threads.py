@@ -2,7 +2,7 @@
 
 The designs here work on 20-120 state matrices, where threaded BLAS only adds overhead: on
 the 2-core project machine, with other work running, one ``sb10ad`` H-infinity design took
-20 s with the default thread count and 0.5 s with one thread (NOTES.md: a single BLAS
+20 s with the default thread count and 0.5 s with one thread (docs/pitfalls.md: a single BLAS
 thread was faster). ``OMP_NUM_THREADS=1`` works only if set before numpy is imported;
 :func:`blas_threads` sets the pools of the already loaded libraries through their own
 ``*openblas_set_num_threads*`` entry points (what ``threadpoolctl`` does, without the

@@ -17,7 +17,7 @@ no effect on any of its outputs) with the device lag
 
 Synthesis (slycot ``sb10ad``, the routine behind ``ct.hinfsyn``): ``ct.hinfsyn`` scans gamma
 from 1e100 down and took ~20 s per design here, and it can report a gamma the loop does
-not meet (NOTES.md). Instead:
+not meet (docs/pitfalls.md). Instead:
 
 1. the rank conditions are checked first (D12 full column rank, D21 full row rank, no
    imaginary-axis zeros of P12 and P21), so ``sb10ad`` is never called on a problem it
@@ -29,7 +29,7 @@ not meet (NOTES.md). Instead:
    bounded (``max_calls``, ``time_limit_s``);
 3. **gamma rule**: the controller used is the one at ``gamma = gamma_factor * gamma_opt``
    (1.5 by default). Near-optimal controllers were themselves unstable here and worse in
-   RMS; 1.5-2 x the optimum gave stable controllers with better RMS (NOTES.md, confirmed by
+   RMS; 1.5-2 x the optimum gave stable controllers with better RMS (docs/pitfalls.md, confirmed by
    the tests: the controller at 1.5 x is stable);
 4. optional balanced truncation (``ct.balred``) to ``order`` states, kept only if the
    reduced loop is still stable with norm and grid peak <= gamma (else the full controller

@@ -12,10 +12,10 @@ for a smaller Wk reduction; see the study notes.)
 
 * LQR (Eq. 14-16): cost ``y_t' Q y_t + u' R u`` on the car-body accelerations
   ``y_t = Cz x + Dz u`` (front, centre, rear), ``Q = SF * q_acc * I3``, ``R = r_force * I``.
-  Accelerations with a feed-through need the cross-term form (NOTES.md):
+  Accelerations with a feed-through need the cross-term form (docs/pitfalls.md):
   ``Qx = Cz' Q Cz``, ``N = Cz' Q Dz``, ``R + Dz' Q Dz`` (with the lag in the regulator's
   state ``Dz = 0`` and ``N = 0``). Solved by ``ct.lqr(..., method='scipy')`` (the default slycot
-  path returned wrong gains on this plant without a warning, NOTES.md).
+  path returned wrong gains on this plant without a warning, docs/pitfalls.md).
 * Kalman filter (Eq. 17) on 5 accelerometers (3 car body, 2 bogie centres). The track
   inputs (z_w1..4, dz_w1..4) are the process noise, white with intensities
   ``process_noise_z`` [m^2/Hz] and ``process_noise_v`` [(m/s)^2/Hz]; the accelerometers

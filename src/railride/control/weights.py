@@ -1,7 +1,7 @@
 """Frequency weights of the H-infinity design (seed Section 3.2, Fig. 8, Eqs. 19-21).
 
 All weights are stable, proper, rational and free of integrators and of zeros on the
-imaginary axis (the rank conditions of the synthesis, NOTES.md). The seed's Eqs. 19 and
+imaginary axis (the rank conditions of the synthesis, docs/pitfalls.md). The seed's Eqs. 19 and
 20 are missing from its text; they are rebuilt here from its description:
 
 ``W_acc = SF * Wk`` (accelerations)
@@ -17,7 +17,7 @@ imaginary axis (the rank conditions of the synthesis, NOTES.md). The seed's Eqs.
     with ``wl = 2 pi 0.1 Hz``, ``wh = 2 pi 10 Hz``: +20 dB/decade below 0.1 Hz up to
     ``rho_l`` (x100 at 0 Hz), +40 dB/decade above 10 Hz up to ``rho_h^2`` (x900 above
     300 Hz, below the 500 Hz Nyquist frequency of a 1 kHz controller). ``w0`` [1/N] sets
-    the force level; the ratio SF / w0 sets the trade-off (NOTES.md), calibrated so that
+    the force level; the ratio SF / w0 sets the trade-off (docs/pitfalls.md), calibrated so that
     SF = 1 gives peak forces of the order of the seed's Fig. 14 (see the study notes).
 
 ``W_wd``, ``W_wv`` (track, our Eq. 20)

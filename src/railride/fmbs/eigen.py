@@ -30,7 +30,7 @@ EIGEN_SUPPORT_STIFFNESS = (1.0e3, 1.0)
 """Tiny supports during the eigen-analysis [N/m at the car body, N m/rad per wheelset
 spin]: rolling along the track and the spins have no stiffness, which makes the linear
 system defective (a Jordan block at 0) and spoils the eigenvectors; these supports move
-those modes to ~0.02 Hz and change nothing else (NOTES.md)."""
+those modes to ~0.02 Hz and change nothing else (docs/pitfalls.md)."""
 
 
 @dataclass(frozen=True)

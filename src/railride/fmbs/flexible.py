@@ -21,7 +21,7 @@ Each patch is handed to the FFRF object as one averaged, massless mesh node
 (measured: the flexible vehicle runs ~20 % faster, Wk RMS unchanged to 2e-6).
 
 Floor accelerations come from ``SensorSuperElement`` at the basis's sensor nodes
-(``SensorMarker`` on super-element markers does not give accelerations, NOTES.md);
+(``SensorMarker`` on super-element markers does not give accelerations, docs/pitfalls.md);
 gravity is applied by the FFRF object itself. Modes above ``max_frequency_hz`` (default
 30 Hz, seed Section 2.2) are left out.
 """

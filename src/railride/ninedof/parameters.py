@@ -109,7 +109,6 @@ class Longitudinal:
     z_carbody: float
     z_bogie: float
     z_link: float
-    x_link_offset: float
     k_link: float
     z_air_bogie: float
     z_air_body: float
@@ -139,7 +138,7 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
     return Longitudinal(
         z_carbody=float(carbody_mass_properties(vehicle).cog[2]),
         z_bogie=vehicle.bogie.cog_height, z_link=sec.traction_link_height,
-        x_link_offset=-sec.traction_link_length, k_link=sec.traction_link_bushing_stiffness,
+        k_link=sec.traction_link_bushing_stiffness,
         z_air_bogie=sec.air_spring_height,
         z_air_body=vehicle.carbody.shell.floor_height_above_rail,
         k_air=sec.air_spring_stiffness_x,
@@ -271,7 +270,6 @@ def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
     zf = vehicle.carbody.shell.floor_height_above_rail
     floor = np.flatnonzero(np.abs(nodes[:, 2] - zf) < 1e-3)   # as carbody.SURFACE_TOLERANCE
     ys = vehicle.secondary.air_spring_semi_spacing
-    out = []
     pins, airs = [], []
     for xb in (vehicle.bogie.semi_base, -vehicle.bogie.semi_base):
         sec = vehicle.secondary
@@ -287,8 +285,7 @@ def _longitudinal_shapes(vehicle: Vehicle, b: object) -> np.ndarray:
         fit = rigid_fit(centres, pin)                                    # (6, 9)
         pins.append(fit[0] @ disp.reshape(9, -1))
         airs.append(0.5 * (disp[0, 0] + disp[1, 0]))
-    out = np.array([pins[0], pins[1], airs[0], airs[1]])
-    return out
+    return np.array([pins[0], pins[1], airs[0], airs[1]])
 
 
 def parameters_from_vehicle(vehicle: Vehicle, scheme: str = "passive", carbody: str = "beam",

@@ -26,7 +26,7 @@ FRA (US Federal Railroad Administration) classes, ``Omega_c = 0.8245 rad/m``, ``
     alignment    S = k Aa Oc^2 / (O^2 (O^2 + Oc^2))
     cross level  S = 4 k Av Oc^2 / ((O^2 + Oc^2)(O^2 + Os^2))
 
-The vertical form and the Av values are the checked ones in ``shared/NOTES.md``. The
+The vertical form and the Av values are checked by the tests against the synthesised profile's variance and PSD. The
 alignment and cross-level forms and the Aa / Os values are the ones of the classic FRA
 tabulation (Hamid et al., "Analytical descriptions of track geometry variations", FRA
 report, https://www.fra.dot.gov/eLib/details/L16793, as reproduced in the railway-vehicle

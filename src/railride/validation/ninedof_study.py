@@ -384,7 +384,7 @@ def default_jobs() -> int:
 
 
 def issue_json(result: dict[str, Any]) -> dict[str, Any]:
-    """The ``--json`` summary (issue 4 schema): ``passive``, ``cases``, ``response_time``.
+    """The ``--json`` summary: ``passive``, ``cases``, ``response_time``.
 
     ``rms_wk`` / ``rms_band`` are ``{front, centre}`` in m/s^2, ``peak_force_n`` in N,
     ``tr_ms`` in ms; ``metadata`` adds what produced them (speed, track, seed, versions).
