@@ -6,8 +6,9 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
 * variants: rigid car body, flexible car body as Exudyn's ``ObjectFFRFreducedOrder``
   (``ffrf``, the reference) and as the constant-mass small-rotation body
   (``constant-mass``), each passive and with the validation's H-infinity active-secondary
-  controller at 1 kHz in the step callback (designed as ``railride validate
-  --design-model fe`` does; ``--design-model beam`` for the other design model);
+  controller at 1 kHz in the step callback (designed as ``railride validate`` designs it:
+  design model ``matched``, i.e. the FE-matched simplified model for the flexible car and
+  the rigid one for the rigid car; ``--design-model`` for another);
 * per variant (medians over ``--repeats`` runs, variants interleaved so that a change of the
   machine's load hits all of them alike): real-time factor (simulated time / wall time of
   the time integration, and / its process CPU time), the Python callback's share, Newton
@@ -50,21 +51,30 @@ from railride.control import Controller
 from railride.fmbs import ActuatorInput, SolverSettings, simulate_inputs
 from railride.track import wheel_inputs
 from railride.validation import _fmbs_cases as work
-from railride.validation.fmbs_validation import ValidationConfig
+from railride.validation.fmbs_validation import ValidationConfig, design_carbody
 from railride.vehicle import load_vehicle
 
 TRACK = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}   # the validation's default
-VARIANTS = (("rigid", False, "ffrf"), ("ffrf", True, "ffrf"),
-            ("constant-mass", True, "constant-mass"))
+VARIANTS = (("rigid", False, "ffrf", "connectors"), ("ffrf", True, "ffrf", "connectors"),
+            ("constant-mass", True, "constant-mass", "connectors"),
+            ("rigid+linear-suspension", False, "ffrf", "linear"),
+            ("constant-mass+linear-suspension", True, "constant-mass", "linear"))
+"""(name, flexible car body, car-body formulation, suspension formulation)."""
+REFERENCES = {"rigid+linear-suspension": "rigid", "constant-mass": "ffrf",
+              "constant-mass+linear-suspension": "constant-mass"}
+"""Each faster variant against the one it simplifies (same process)."""
 TIMED = ("realtime_factor", "realtime_factor_cpu", "callback_share",
          "newton_iterations_per_step")
 
 
-def hinf_active_secondary(vehicle, cfg: ValidationConfig):
-    """The validation's H-inf active-secondary design (same track weights, weights, rate)."""
+def hinf_active_secondary(vehicle, cfg: ValidationConfig, flexible: bool):
+    """The validation's H-inf active-secondary design (same track weights, weights, level,
+    rate; design model resolved for the rigid or flexible car as the validation does)."""
     common = {"vehicle": vehicle.to_dict(), "track": TRACK, "lead_in_s": cfg.lead_in_s,
               "fs_hz": cfg.fs_hz, "design_speed_kmh": cfg.speed_kmh,
-              "actuator_f_high_hz": cfg.actuator_f_high_hz, "design_model": cfg.design_model}
+              "actuator_f_high_hz": cfg.actuator_f_high_hz,
+              "actuator_level_per_n": cfg.actuator_level_per_n,
+              "design_model": design_carbody(cfg.design_model, flexible)}
     return work.design(common, "active-secondary", "hinf", cfg.hinf_sf)
 
 
@@ -183,9 +193,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("--module-repeats", type=int, default=2,
                     help="child runs per module and case (medians)")
     ap.add_argument("--no-profile", action="store_true", help="skip the timer runs")
-    ap.add_argument("--design-model", choices=("beam", "fe"), default="fe",
+    ap.add_argument("--design-model", choices=("matched", "beam", "fe", "rigid"),
+                    default="matched",
                     help="design model of the H-inf controller (validate --design-model); "
-                         "default fe")
+                         "default matched: fe for the flexible car, rigid for the rigid one")
     ap.add_argument("--child", help=argparse.SUPPRESS)   # one run of one case, JSON line
     return ap.parse_args(argv)
 
@@ -195,7 +206,7 @@ def setup(args):
     vehicle = load_vehicle()
     cfg = ValidationConfig(design_model=args.design_model)
     basis = modal_basis(vehicle)
-    ctrl = hinf_active_secondary(vehicle, cfg)
+    ctrls = {flex: hinf_active_secondary(vehicle, cfg, flex) for flex in (False, True)}
     v = args.speed_kmh / 3.6
     run_s = args.lead_in_s + args.duration_s
     fs = 1.0 / args.step_s
@@ -203,14 +214,15 @@ def setup(args):
     span = max(vehicle.axle_x) - min(vehicle.axle_x)
     track = work.build_track(TRACK, max(v * run_s + span + 10.0, TRACK["band_m"][1]))
     wi = wheel_inputs(track, v, t, vehicle.axle_x)
-    cases = {f"{name}_{mode}": (flex, form, ctrl if mode == "controlled" else None)
-             for mode in ("passive", "controlled") for name, flex, form in VARIANTS}
-    return vehicle, cfg, basis, ctrl, track, wi, cases
+    cases = {f"{name}_{mode}": (flex, form, susp, ctrls[flex] if mode == "controlled" else None)
+             for mode in ("passive", "controlled") for name, flex, form, susp in VARIANTS}
+    return vehicle, cfg, basis, ctrls[True], track, wi, cases
 
 
 def run_case(args, vehicle, basis, wi, case, timers=False):
-    flex, form, c = case
-    st = SolverSettings(step_s=args.step_s, carbody_formulation=form, timers=timers)
+    flex, form, susp, c = case
+    st = SolverSettings(step_s=args.step_s, carbody_formulation=form,
+                        suspension_formulation=susp, timers=timers)
     return run_once(vehicle, wi, args.lead_in_s, basis if flex else False, st, c)
 
 
@@ -276,18 +288,26 @@ def main() -> None:
     ratios: dict[str, dict] = {}
     for mode in ("passive", "controlled"):
         ref = res[f"ffrf_{mode}"]
-        for name, _, _ in VARIANTS:
+        for name, *_ in VARIANTS:
             r = res[f"{name}_{mode}"]
             ratios.setdefault("speedup_vs_ffrf", {})[f"{name}_{mode}"] = {
                 "wall": r["realtime_factor"] / ref["realtime_factor"],
                 "cpu": r["realtime_factor_cpu"] / ref["realtime_factor_cpu"]}
             ratios.setdefault("rms_wk_deviation_vs_ffrf", {})[f"{name}_{mode}"] = {
                 p: r["rms_wk"][p] / ref["rms_wk"][p] - 1.0 for p in ref["rms_wk"]}
+            if name in REFERENCES:
+                base = res[f"{REFERENCES[name]}_{mode}"]
+                key = f"{name}_{mode} vs {REFERENCES[name]}"
+                ratios.setdefault("speedup_vs_reference", {})[key] = {
+                    "wall": r["realtime_factor"] / base["realtime_factor"],
+                    "cpu": r["realtime_factor_cpu"] / base["realtime_factor_cpu"]}
+                ratios.setdefault("rms_wk_deviation_vs_reference", {})[key] = {
+                    p: r["rms_wk"][p] / base["rms_wk"][p] - 1.0 for p in base["rms_wk"]}
         rigid = res[f"rigid_{mode}"]
         ratios.setdefault("flexible_over_rigid_time", {})[mode] = {
             name: {k: rigid[k] / res[f"{name}_{mode}"][k]
                    for k in ("realtime_factor", "realtime_factor_cpu")}
-            for name in ("ffrf", "constant-mass")}
+            for name in ("ffrf", "constant-mass", "constant-mass+linear-suspension")}
     out["ratios"] = ratios
     if args.scaling:
         out["ffrf_body_scaling"] = scaling(vehicle, basis, 2000, max(1, args.repeats))

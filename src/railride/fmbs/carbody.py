@@ -61,6 +61,7 @@ class RigidCarbody:
         self.mass = props.mass
         self.cog = np.array(props.cog, dtype=float)
         self.n_flexible_modes = 0
+        self.linear_connectors: dict[str, int] = {}   # none (the flexible body's mounts)
         node = mbs.AddNode(NodeRigidBodyRxyz(referenceCoordinates=list(self.cog) + [0.0] * 3))
         # Exudyn's inertia order: xx, yy, zz, yz, xz, xy
         self.body = mbs.AddObject(ObjectRigidBody(

@@ -134,6 +134,9 @@ class FlexibleCarbody:
         cx = float(self.cog[0])
         self.bogie_loads = (weight * (lt + cx) / (2 * lt), weight * (lt - cx) / (2 * lt))
         self.bolsters: dict[int, tuple[int, np.ndarray]] = {}
+        self.linear_connectors: dict[str, int] = {}
+        """Connectors of the body that are linear but for small rotations (the bolster
+        mounts; :mod:`railride.fmbs.linear_suspension` may replace them)."""
         self.fe_mass = self.mass
         self.mass = self.fe_mass + 2 * self.bolster.mass
 
@@ -168,7 +171,7 @@ class FlexibleCarbody:
             loads = (0.5 * share, 0.5 * share, 0.0)
             k = self.bolster.stiffness
             c = 2.0 * self.bolster.damping_ratio * np.sqrt(k * m / 3.0)
-            for (px, py), load in zip(self._bolster_points(xb), loads):
+            for i, ((px, py), load) in enumerate(zip(self._bolster_points(xb), loads)):
                 nodes = self._patch(px, py)
                 centre = self.nodes[nodes].mean(axis=0)
                 # the patch average, as the object's virtual node (carbody_fe.ffrf)
@@ -178,9 +181,10 @@ class FlexibleCarbody:
                 m_b = mbs.AddMarker(MarkerBodyPosition(bodyNumber=body,
                                                        localPosition=list(centre - ref)))
                 # preload: the bolster carries its share of the car body on the air springs
-                mbs.AddObject(ObjectConnectorCartesianSpringDamper(
-                    markerNumbers=[m_b, m_fe], stiffness=[k] * 3, damping=[c] * 3,
-                    offset=[0.0, 0.0, load / k]))
+                self.linear_connectors[f"bolster{j + 1}_mount{i + 1}"] = mbs.AddObject(
+                    ObjectConnectorCartesianSpringDamper(
+                        markerNumbers=[m_b, m_fe], stiffness=[k] * 3, damping=[c] * 3,
+                        offset=[0.0, 0.0, load / k]))
             self.bolsters[j] = (body, ref)
             self.node_numbers = self.node_numbers + (int(node),)
         return self.bolsters[j]

@@ -47,11 +47,15 @@ from .carbody import RigidCarbody
 from .control_hook import ActuatorInput
 from .flange import add_flanges, lateral_summary
 from .inputs import ContactMonitor, RailInputs
-from .sensors import SensorSet, add_sensors, collect_signals, floor_points
+from .linear_suspension import LinearSuspension, linearise_suspension
+from .sensors import SensorSet, add_sensors, collect_signals, device_dampers, floor_points
 
 RAMP_FRACTION = 0.4
 """The track input is faded in over this fraction of the lead-in (2 s of the default 5 s);
 the slowest body modes (~1 Hz, 10-20 % damped) then settle within the rest of it."""
+
+
+SUSPENSION_FORMULATIONS = ("connectors", "linear")
 
 
 @dataclass(frozen=True)
@@ -71,6 +75,9 @@ class SolverSettings:
         (``"constant-mass"``, the default, :mod:`railride.carbody_fe.ffrf`; Wk RMS within
         0.2 % of the reference at 1.5-1.7x its speed, docs/speed.md) or as Exudyn's
         ``ObjectFFRFreducedOrder`` (``"ffrf"``, the reference); unused for the rigid car body
+    suspension_formulation : the suspension elements as their Exudyn connectors
+        (``"connectors"``, the reference) or as one linear element about the static state
+        (``"linear"``, :mod:`railride.fmbs.linear_suspension`); the contact stays nonlinear
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """
@@ -82,6 +89,7 @@ class SolverSettings:
     output_every: int = 1
     dense: bool = True
     carbody_formulation: str = "constant-mass"
+    suspension_formulation: str = "connectors"
     timers: bool = False
 
     def __post_init__(self) -> None:
@@ -90,6 +98,9 @@ class SolverSettings:
         if self.carbody_formulation not in FORMULATIONS:
             raise InputError(f"car-body formulation {self.carbody_formulation!r}; expected one "
                              f"of {', '.join(FORMULATIONS)}")
+        if self.suspension_formulation not in SUSPENSION_FORMULATIONS:
+            raise InputError(f"suspension formulation {self.suspension_formulation!r}; "
+                             f"expected one of {', '.join(SUSPENSION_FORMULATIONS)}")
         if not (math.isfinite(self.step_s) and 0 < self.step_s <= 0.01):
             raise InputError(f"solver step {self.step_s!r} s; expected 0 < h <= 0.01 s")
         if not 0.0 <= self.spectral_radius <= 1.0:
@@ -192,6 +203,7 @@ class FmbsVehicle:
         self.mbs.Assemble()
         self.monitor = ContactMonitor(self.mbs, self.model)
         self.static_state = None
+        self.linear_suspension: LinearSuspension | None = None
 
     # -- rail inputs -------------------------------------------------------------------------
     def _set_rails(self, rails: RailInputs, n: int) -> None:
@@ -232,6 +244,16 @@ class FmbsVehicle:
             out[tag] = float(fr[1] - fl)     # axle frame: y_axle = -z_track
         return out
 
+    def linearise_suspension(self) -> LinearSuspension:
+        """Replace the suspension (and the flexible car body's bolster mounts) by one linear
+        element about the current (static) state (:mod:`railride.fmbs.linear_suspension`);
+        the dampers a controller drives stay connectors."""
+        keep = () if self.actuators is None else tuple(
+            name for pair in device_dampers(self.actuators.scheme).values() for name in pair)
+        elements = {**self.model.elements, **self.carbody.linear_connectors}
+        self.linear_suspension = linearise_suspension(self.mbs, elements, keep)
+        return self.linear_suspension
+
     def static_displacement(self) -> float:
         """Largest static displacement from the nominal geometry [m or rad]."""
         return float(np.max(np.abs(self.mbs.systemData.GetODE2Coordinates())))
@@ -249,6 +271,8 @@ class FmbsVehicle:
             raise InputError(f"rail inputs at step {rails.step_s:g} s; solver step is {h:g} s")
         n_steps = rails.n_steps
         static_loads = self.static_equilibrium(rails)
+        if self.settings.suspension_formulation == "linear" and self.linear_suspension is None:
+            self.linearise_suspension()
         if perturb is not None:
             perturb(self)
         mbs = self.mbs
@@ -417,6 +441,8 @@ class FmbsVehicle:
                           else self.actuators.describe(self.vehicle)),
             "speed_ms": self.speed_ms,
             "solver": self.settings.to_dict(),
+            "linear_suspension": (None if self.linear_suspension is None
+                                  else self.linear_suspension.to_dict()),
             "contact_model": {
                 "normal_stiffness_n_per_m": con.normal_stiffness,
                 "normal_damping_ns_per_m": con.normal_damping,
