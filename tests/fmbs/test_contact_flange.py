@@ -11,6 +11,7 @@ import pytest
 from exudyn.itemInterface import NodeRigidBodyRxyz, ObjectRigidBody, SensorNode
 
 from railride.fmbs import SolverSettings, simulate_track
+from railride.fmbs import flange
 from railride.fmbs.flange import add_flanges, pure_cone_vehicle
 from railride.track import Irregularity
 
@@ -89,3 +90,30 @@ def test_short_run_stays_within_clearance_plus_flange_deflection(vehicle):
         y = r[f"y_rel_contact_wheelset{i + 1}"]
         # the flange force on the wheelset points back to the track centre
         assert np.all(f * y <= 1e-9)
+
+
+def test_stops_skipped_far_from_the_flange_give_the_same_run(vehicle, monkeypatch):
+    # the stops of a wheelset far inside its clearance are left where they are (no Python
+    # call into Exudyn); the run must equal the one with every stop set at every step
+    speed = 140 / 3.6
+    track = Irregularity.from_spectrum("fra5", length_m=speed * 5 + 30, seed_or_rng=1)
+    followers = []
+    original = flange.Flanges.follower
+
+    def spy(self, mbs, nodes, margin_m=None):
+        followers.append(original(self, mbs, nodes, margin_m))
+        return followers[-1]
+
+    monkeypatch.setattr(flange.Flanges, "follower", spy)
+    runs = []
+    for margin in (flange.FOLLOW_MARGIN_M, np.inf):    # inf: every stop at every step
+        monkeypatch.setattr(flange, "FOLLOW_MARGIN_M", margin)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            runs.append(simulate_track(vehicle, track, speed, 2.0, lead_in_s=2.0))
+    n_steps = runs[0].metadata["steps"]
+    assert followers[1].updates == 4 * n_steps
+    assert followers[0].updates < 0.5 * followers[1].updates     # most calls skipped
+    assert runs[0].metadata["flange_contact_share"] > 0.0        # and the flanges did act
+    for name in ("acc_front", "acc_lat_centre", "flange_force_wheelset1", "y_wheelset1"):
+        np.testing.assert_allclose(runs[0][name], runs[1][name], rtol=1e-9, atol=1e-12)

@@ -14,7 +14,8 @@ trucks", ASME J. Eng. Ind. 94, 1972)
     ``factor1 q1 - factor0 q0 = y_w + r0 phi`` (marker 1 the wheelset's lateral, marker 0
     its roll coordinate, ``factor0 = -r0``), the upper stop the left flange at
     ``y_rail,L + c``, the lower the right flange at ``y_rail,R - c``. The stops follow the
-    rails' lateral inputs (alignment and gauge) once per step. The force acts on the
+    rails' lateral inputs (alignment and gauge) once per step where they can matter
+    (:class:`StopFollower`). The force acts on the
     lateral coordinate and, through the lever ``r0``, on the roll: the virtual work of a
     lateral force at rail level.
 
@@ -76,11 +77,16 @@ class Flanges:
         ``rail_y`` of shape (n, 8) (wheels 1L, 1R, 2L, ...): ``(n, 4)`` each [m]."""
         return rail_y[:, 0::2] + self.clearance, rail_y[:, 1::2] - self.clearance
 
-    def set_stops(self, mbs, upper: np.ndarray, lower: np.ndarray) -> None:
-        """Set the stops of the four wheelsets (one step's values, shape (4,))."""
-        for k, obj in enumerate(self.connectors):
-            mbs.SetObjectParameter(obj, "limitStopsUpper", float(upper[k]))
-            mbs.SetObjectParameter(obj, "limitStopsLower", float(lower[k]))
+    def follower(self, mbs, wheelset_nodes: list[int], margin_m: float | None = None
+                 ) -> "StopFollower":
+        """Per-step stop updates that skip the wheelsets far from both flanges
+        (:class:`StopFollower`, default margin :data:`FOLLOW_MARGIN_M`); the system must
+        be assembled."""
+        lat = np.array([mbs.GetNodeODE2Index(n) + LATERAL for n in wheelset_nodes])
+        roll = np.array([mbs.GetNodeODE2Index(n) + ROLL for n in wheelset_nodes])
+        return StopFollower(mbs, list(self.connectors), lat, roll, self.wheel_radius,
+                            FOLLOW_MARGIN_M if margin_m is None else margin_m)
+
 
     def contact_point_lateral(self, mbs) -> np.ndarray:
         """Stored lateral displacement of each wheelset's lowest points, ``y_w + r0 phi``,
@@ -94,6 +100,48 @@ class Flanges:
         pushes the wheelset to the right with this force), negative on the right."""
         return np.column_stack([np.asarray(mbs.GetSensorStoredData(s))[:, 1]
                                 for s in self.sensors])
+
+
+FOLLOW_MARGIN_M = 1.0e-3
+"""Gap to a flange [m] below which a wheelset's stops are set at every step: some ten
+steps of lateral motion (wheelset ~0.1 m/s, rail inputs ~0.03 m/s at 120 km/h)."""
+
+
+class StopFollower:
+    """Moves the flange stops with the rails, but only where it can matter.
+
+    Setting a stop costs a Python call into Exudyn (about 10 us; eight per step were the
+    largest part of the step callback). A stop's position has no effect while the wheel
+    is inside the clearance - the force is zero either way - so a wheelset whose contact
+    point ``y_w + r0 phi`` (at the start of the step) is more than ``margin_m`` inside both
+    the stops in force and this step's true stops keeps its stops; any other wheelset gets
+    the true stops. The run is the same as with the stops set at every step.
+    """
+
+    def __init__(self, mbs, connectors: list[int], lateral_index: np.ndarray,
+                 roll_index: np.ndarray, wheel_radius: float, margin_m: float) -> None:
+        self.mbs, self.connectors = mbs, connectors
+        self.lateral_index, self.roll_index = lateral_index, roll_index
+        self.r0, self.margin = float(wheel_radius), float(margin_m)
+        self.upper = np.array([mbs.GetObjectParameter(o, "limitStopsUpper")
+                               for o in connectors], dtype=float)
+        self.lower = np.array([mbs.GetObjectParameter(o, "limitStopsLower")
+                               for o in connectors], dtype=float)
+        self.updates = 0
+
+    def __call__(self, q: np.ndarray, upper: np.ndarray, lower: np.ndarray) -> None:
+        """Stops for this step (``upper``, ``lower``, shape (4,)) with the state ``q``."""
+        yc = q[self.lateral_index] + self.r0 * q[self.roll_index]
+        far = ((np.minimum(self.upper, upper) - yc > self.margin)
+               & (yc - np.maximum(self.lower, lower) > self.margin))
+        if far.all():
+            return
+        set_par = self.mbs.SetObjectParameter
+        for k in np.flatnonzero(~far):
+            set_par(self.connectors[k], "limitStopsUpper", float(upper[k]))
+            set_par(self.connectors[k], "limitStopsLower", float(lower[k]))
+            self.upper[k], self.lower[k] = upper[k], lower[k]
+            self.updates += 1
 
 
 def add_flanges(mbs, wheelset_nodes: list[int], vehicle: Vehicle) -> Flanges:

@@ -144,10 +144,12 @@ class ContactMonitor:
         return (self.n0 + self.kn * (rails.z - rails.side_slope * rails.y)
                 + self.cn * rails.velocity_offsets)
 
-    def normal_forces(self, rail_force: np.ndarray) -> np.ndarray:
-        """Linear normal forces [N] of the eight wheels for the current state."""
-        sd = self.mbs.systemData
-        q = sd.GetODE2Coordinates()
+    def normal_forces(self, rail_force: np.ndarray, q: np.ndarray | None = None,
+                      q_t: np.ndarray | None = None) -> np.ndarray:
+        """Linear normal forces [N] of the eight wheels for the current state (or for the
+        coordinates ``q`` and velocities ``q_t`` given)."""
+        if q is None or q_t is None:
+            sd = self.mbs.systemData
+            q, q_t = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
         roll = q[self.roll_index]
-        return rail_force + self.kg @ q + self.cg @ sd.GetODE2Coordinates_t() \
-            + self.roll_quadratic * roll * roll
+        return rail_force + self.kg @ q + self.cg @ q_t + self.roll_quadratic * roll * roll

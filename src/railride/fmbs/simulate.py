@@ -296,6 +296,7 @@ class FmbsVehicle:
         move_stops = flanges.enabled and bool(np.any(rails.y))
         if move_stops:
             stop_up, stop_low = flanges.stop_positions(rails.y)
+            follow_stops = flanges.follower(mbs, self.model.wheelset_nodes)
         bar = _progress(progress, n_steps)
         inv_h = 1.0 / h
         callback_time = [0.0]
@@ -310,6 +311,7 @@ class FmbsVehicle:
                 return False
 
         set_par = mbs.SetObjectParameter
+        sd = mbs.systemData
         all_in = [True]   # every wheel on the rail (the common case: nothing to update)
 
         def _prestep(mbs_, t):
@@ -318,9 +320,10 @@ class FmbsVehicle:
             off = offsets[n]
             for k in range(8):
                 set_par(rbsds[k], "offset", off[k])
+            q, q_t = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
             if move_stops:
-                flanges.set_stops(mbs_, stop_up[n], stop_low[n])
-            force = monitor.normal_forces(rail_forces[n - 1])
+                follow_stops(q, stop_up[n], stop_low[n])
+            force = monitor.normal_forces(rail_forces[n - 1], q, q_t)
             np.minimum(min_force, force, out=min_force)
             if not (all_in[0] and force.min() > 0.0):
                 now = force > 0.0
