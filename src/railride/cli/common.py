@@ -7,6 +7,7 @@ import math
 
 from ..errors import InputError
 from ..schemes import LEAD_IN_S  # noqa: F401 (the commands import it from here)
+from ..schemes import SUSPENSION_FORMULATIONS
 from ..track import Irregularity, load_track_csv
 from ..vehicle import Vehicle
 
@@ -132,8 +133,14 @@ def actuator_level(text: str) -> float:
 
 
 def add_carbody_formulation_arg(p: argparse.ArgumentParser) -> None:
-    """``--carbody-formulation``: the flexible car body's equations in the 3-D model."""
+    """``--carbody-formulation`` and ``--suspension-formulation``: the equations of the
+    flexible car body and of the suspension in the 3-D model."""
     p.add_argument("--carbody-formulation", choices=("constant-mass", "ffrf"),
                    default="constant-mass",
                    help="flexible car body: constant mass matrix, small rotations (default) or "
                         "Exudyn's ObjectFFRFreducedOrder (the reference; docs/speed.md)")
+    p.add_argument("--suspension-formulation", choices=SUSPENSION_FORMULATIONS,
+                   default=SUSPENSION_FORMULATIONS[0],
+                   help="suspension: one linear element about the static state (linear) or "
+                        "its Exudyn connectors (connectors, the reference); default "
+                        f"{SUSPENSION_FORMULATIONS[0]} (docs/speed.md)")

@@ -143,7 +143,8 @@ def _settings(args: argparse.Namespace, controlled: bool):
     step = args.step_s if args.step_s is not None else (
         CONTROLLED_STEP_S if controlled else SolverSettings().step_s)
     settings = SolverSettings(step_s=positive_arg(step, "--step-s", "s"),
-                              carbody_formulation=args.carbody_formulation)
+                              carbody_formulation=args.carbody_formulation,
+                              suspension_formulation=args.suspension_formulation)
     if controlled:
         ratio = 1.0 / (args.controller_hz * settings.step_s)
         if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:

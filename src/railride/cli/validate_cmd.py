@@ -51,7 +51,8 @@ def run(args: argparse.Namespace) -> int:
     over = {"speed_kmh": args.speed_kmh, "flexible": not args.rigid, "workers": args.jobs,
             "scheduler": args.scheduler, "design_model": args.design_model,
             "actuator_level_per_n": actuator_level(args.actuator_weight),
-            "carbody_formulation": args.carbody_formulation}
+            "carbody_formulation": args.carbody_formulation,
+            "suspension_formulation": args.suspension_formulation}
     if args.duration_s is not None:
         over["duration_s"] = positive_arg(args.duration_s, "--duration-s", "s")
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)

@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import InputError, SolverError
 from ..results import SimulationResult, package_versions
-from ..schemes import GRAVITY, LEAD_IN_S
+from ..schemes import GRAVITY, LEAD_IN_S, SUSPENSION_FORMULATIONS
 from ..track import Irregularity, WheelInputs, wheel_inputs
 from ..vehicle import StageDamping, Vehicle
 from .assembly import VehicleModel, build_vehicle
@@ -53,9 +53,6 @@ from .sensors import SensorSet, add_sensors, collect_signals, device_dampers, fl
 RAMP_FRACTION = 0.4
 """The track input is faded in over this fraction of the lead-in (2 s of the default 5 s);
 the slowest body modes (~1 Hz, 10-20 % damped) then settle within the rest of it."""
-
-
-SUSPENSION_FORMULATIONS = ("connectors", "linear")
 
 
 @dataclass(frozen=True)
@@ -89,7 +86,7 @@ class SolverSettings:
     output_every: int = 1
     dense: bool = True
     carbody_formulation: str = "constant-mass"
-    suspension_formulation: str = "connectors"
+    suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
     timers: bool = False
 
     def __post_init__(self) -> None:

@@ -232,11 +232,15 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
 
 
 def _settings(common: dict[str, Any]):
-    """The 3-D solver settings of a case (step and car-body formulation)."""
+    """The 3-D solver settings of a case (step, car-body and suspension formulation)."""
     from ..fmbs import SolverSettings
 
+    default = SolverSettings()
     return SolverSettings(step_s=common["fmbs_step_s"],
-                          carbody_formulation=common.get("carbody_formulation", "constant-mass"))
+                          carbody_formulation=common.get("carbody_formulation",
+                                                         default.carbody_formulation),
+                          suspension_formulation=common.get("suspension_formulation",
+                                                            default.suspension_formulation))
 
 
 def _stability(vehicle: Vehicle, flexible: Any, common: dict[str, Any],

@@ -37,7 +37,7 @@ from ..control.plant import stage_of
 from ..control.weights import TABLE2_LEVEL
 from ..errors import InputError
 from ..results import package_versions, write_json_atomic
-from ..schemes import LEAD_IN_S, REPORT_POSITIONS as POSITIONS
+from ..schemes import LEAD_IN_S, REPORT_POSITIONS as POSITIONS, SUSPENSION_FORMULATIONS
 from ..vehicle import Vehicle
 from . import _fmbs_cases as work
 from .agreement import compare_spectra
@@ -75,6 +75,8 @@ class ValidationConfig:
     flexible : FFRF car body (``False``: rigid, for a quick look)
     carbody_formulation : ``"constant-mass"`` (small rotations, constant mass matrix; the
         default) or ``"ffrf"`` (Exudyn's ``ObjectFFRFreducedOrder``, the reference)
+    suspension_formulation : ``"linear"`` (one linear element about the static state) or
+        ``"connectors"`` (the reference), :class:`railride.fmbs.SolverSettings`
     workers : processes (default: CPUs); ``scheduler``: Dask address or None
     """
 
@@ -90,6 +92,7 @@ class ValidationConfig:
     actuator_level_per_n: float = TABLE2_LEVEL
     design_model: str = "matched"
     carbody_formulation: str = "constant-mass"
+    suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
     robustness: tuple[tuple[str, float, float], ...] = (
         ("car-body mass -20 %", 0.8, 1.0), ("car-body mass +20 %", 1.2, 1.0),
         ("suspension -20 %", 1.0, 0.8), ("suspension +20 %", 1.0, 1.2))
@@ -102,6 +105,9 @@ class ValidationConfig:
         if self.carbody_formulation not in ("constant-mass", "ffrf"):
             raise InputError(f"car-body formulation {self.carbody_formulation!r}: expected "
                              "constant-mass or ffrf")
+        if self.suspension_formulation not in SUSPENSION_FORMULATIONS:
+            raise InputError(f"suspension formulation {self.suspension_formulation!r}: "
+                             f"expected {' or '.join(SUSPENSION_FORMULATIONS)}")
         if self.design_model not in ("matched", "beam", "fe", "rigid"):
             raise InputError(f"design model {self.design_model!r}: expected matched, beam, fe "
                              "or rigid")
@@ -283,7 +289,8 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
               "actuator_f_high_hz": cfg.actuator_f_high_hz,
               "actuator_level_per_n": cfg.actuator_level_per_n,
               "design_model": cfg.design_carbody,
-              "carbody_formulation": cfg.carbody_formulation}
+              "carbody_formulation": cfg.carbody_formulation,
+              "suspension_formulation": cfg.suspension_formulation}
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
