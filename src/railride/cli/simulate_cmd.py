@@ -48,12 +48,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", choices=("hinf", "lqg"), default="hinf",
                    help="controller of a mechatronic scheme (default hinf)")
     p.add_argument("--sf", type=float, default=1.0, help="controller scaling factor SF")
-    p.add_argument("--design-model", choices=("matched", "beam", "fe", "rigid"),
+    p.add_argument("--design-model", choices=("matched", "beam", "fe", "rigid", "3d"),
                    default="matched",
                    help="car body of the controller's design model: the simplified model of "
                         "the same vehicle as the 3-D one (matched: fe, or rigid with --rigid; "
-                        "default, as railride validate), the seed's Euler beam (beam), or "
-                        "fe / rigid")
+                        "default, as railride validate), the seed's Euler beam (beam), "
+                        "fe / rigid, or the linearised 3-D vehicle reduced by balanced "
+                        "truncation (3d)")
     add_actuator_weight_arg(p)
     add_carbody_formulation_arg(p)
     p.add_argument("--controller-hz", type=float, default=1000.0,
@@ -110,7 +111,8 @@ def _design(args: argparse.Namespace, vehicle):
         design_speed_kmh=args.speed_kmh, fs_hz=positive_arg(args.controller_hz,
                                                             "--controller-hz", "Hz"),
         design_model=_design_carbody(args),
-        actuator_level_per_n=actuator_level(args.actuator_weight))
+        actuator_level_per_n=actuator_level(args.actuator_weight),
+        flexible=not args.rigid, carbody_formulation=args.carbody_formulation)
 
 
 def _stability(args: argparse.Namespace, vehicle, design, speed: float, settings) -> dict:

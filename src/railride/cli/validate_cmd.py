@@ -27,11 +27,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="analysed duration per run [s] (default 60, --quick 15)")
     p.add_argument("--quick", action="store_true", help="a run of a few minutes")
     p.add_argument("--rigid", action="store_true", help="rigid car body (no FE modes)")
-    p.add_argument("--design-model", choices=("matched", "beam", "fe", "rigid"),
+    p.add_argument("--design-model", choices=("matched", "beam", "fe", "rigid", "3d"),
                    default="matched",
                    help="car body of the controllers' design model: the simplified model of "
                         "the same vehicle as the 3-D one (matched: fe, or rigid with "
-                        "--rigid; default), the seed's Euler beam (beam), or fe / rigid")
+                        "--rigid; default), the seed's Euler beam (beam), fe / rigid, or "
+                        "the linearised 3-D vehicle reduced by balanced truncation (3d)")
     add_actuator_weight_arg(p)
     add_carbody_formulation_arg(p)
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")

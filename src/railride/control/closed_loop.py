@@ -224,7 +224,8 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         if not valve[b]:
             return plants[b]
         c = cases[b].plant
-        key = (c.scheme, c.lag.time_constant_s, c.params, plants[b].dt_s)
+        key = (c.scheme, c.lag.time_constant_s, c.params, getattr(c, "cache_key", None),
+               plants[b].dt_s)
         if key not in vcache:
             vcache[key] = valve_plant(c, plants[b].dt_s)
         return vcache[key]
@@ -439,7 +440,8 @@ def iter_closed_loop(cases: Sequence[ClosedLoopCase], wheel_displacement: np.nda
     plants: dict[tuple, DiscretePlant] = {}
 
     def plant_of(c: ClosedLoopCase) -> DiscretePlant:
-        key = (c.plant.scheme, c.plant.lag.time_constant_s, c.plant.params)
+        key = (c.plant.scheme, c.plant.lag.time_constant_s, c.plant.params,
+               getattr(c.plant, "cache_key", None))   # the reduced 3-D plant has one
         if key not in plants:
             plants[key] = c.plant.discretise(dt)
         return plants[key]

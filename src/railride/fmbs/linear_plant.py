@@ -153,6 +153,41 @@ def damped_vehicle(fm: FmbsVehicle, stage: str, coefficient: float,
     return np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ lin.K, -minv @ d]])
 
 
+@dataclass(frozen=True)
+class PlantParts:
+    """Input and output rows of one stage's devices and the accelerometers.
+
+    Attributes
+    ----------
+    devices : device labels
+    acc_names : accelerometer outputs (:data:`ACCELERATION_OUTPUTS` present)
+    c_acc : vertical acceleration per unit ``q''``, ``(na, n)`` [-]
+    c_vrel : device relative velocity per unit ``q'``, ``(nd, n)`` [-]
+    b_force : generalised force per unit device force, ``(n, nd)`` [-]
+    """
+
+    devices: tuple[str, ...]
+    acc_names: tuple[str, ...]
+    c_acc: np.ndarray
+    c_vrel: np.ndarray
+    b_force: np.ndarray
+
+
+def plant_parts(fm: FmbsVehicle, stage: str, lin: LinearVehicle) -> PlantParts:
+    """Rows of the device inputs, relative velocities and accelerations (module docstring)."""
+    pairs = _pairs(stage)
+    sens = fm.sensors
+    ext = _extension_rates(fm, lin, pairs)
+    acc_sensors = {f"acc_{p}": s for p, s in sens.carbody.items()}
+    acc_sensors.update({f"acc_bogie{j + 1}": s for j, s in enumerate(sens.bogie)})
+    ja = _sensor_jacobian(fm, acc_sensors, "acceleration")
+    c_vrel = np.array([-0.5 * (ext[a] + ext[b]) for a, b in pairs.values()])   # (nd, n)
+    b_force = np.array([SPLIT * (ext[a] + ext[b]) for a, b in pairs.values()]).T   # (n, nd)
+    acc_names = tuple(nm for nm in ACCELERATION_OUTPUTS if nm in ja)
+    c_acc = np.array([ja[nm][2] @ lin.basis for nm in acc_names])   # (na, n)
+    return PlantParts(tuple(pairs), acc_names, c_acc, c_vrel, b_force)
+
+
 def linear_plant(fm: FmbsVehicle, stage: str, lag: FirstOrderLag | None,
                  lin: LinearVehicle | None = None) -> LinearSystem:
     """Continuous plant ``cmd_<d> -> acc_*, vrel_<d>, force_<d>`` of one stage's devices.
@@ -175,21 +210,12 @@ def linear_plant(fm: FmbsVehicle, stage: str, lag: FirstOrderLag | None,
         inputs ``cmd_<d>`` [N]; outputs the five accelerations [m/s^2], ``vrel_<d>`` [m/s]
         and ``force_<d>`` [N].
     """
-    pairs = _pairs(stage)
     lin = lin or linear_vehicle(fm)
-    sens = fm.sensors
-    ext = _extension_rates(fm, lin, pairs)
-    acc_sensors = {f"acc_{p}": s for p, s in sens.carbody.items()}
-    acc_sensors.update({f"acc_bogie{j + 1}": s for j, s in enumerate(sens.bogie)})
-    ja = _sensor_jacobian(fm, acc_sensors, "acceleration")
-    basis = lin.basis
-    devices = tuple(pairs)
+    parts = plant_parts(fm, stage, lin)
+    devices, acc_names = parts.devices, parts.acc_names
+    c_acc, c_vrel, b_force = parts.c_acc, parts.c_vrel, parts.b_force
     nd, n = len(devices), lin.n
-    c_vrel = np.array([-0.5 * (ext[a] + ext[b]) for a, b in pairs.values()])   # (nd, n)
-    b_force = np.array([SPLIT * (ext[a] + ext[b]) for a, b in pairs.values()]).T   # (n, nd)
     minv = np.linalg.inv(lin.M)
-    acc_names = tuple(nm for nm in ACCELERATION_OUTPUTS if nm in ja)
-    c_acc = np.array([ja[nm][2] @ basis for nm in acc_names])   # (na, n)
     if lag is None:
         la, lb = -1e6 * np.eye(nd), 1e6 * np.eye(nd)   # a 1 us lag: force = command
     else:

@@ -95,8 +95,7 @@ def _design_cached(vehicle_json: str, scheme: str, controller: str, sf: float, f
     # Full-active plant of the stage: the semi-active scheme uses the same design with its
     # clipping law attached (as in the 9-DOF study).
     stage = stage_of(scheme)
-    plant = ControlPlant.from_vehicle(vehicle, f"active-{stage}",
-                                      carbody=common.get("design_model", "beam"))
+    plant = design_plant(vehicle, f"active-{stage}", common, common["design_speed_kmh"] / 3.6)
     if controller == "hinf":
         act = ActuatorWeight(f_high_hz=common["actuator_f_high_hz"],
                              level=common.get("actuator_level_per_n") or TABLE2_LEVEL)
@@ -106,18 +105,54 @@ def _design_cached(vehicle_json: str, scheme: str, controller: str, sf: float, f
         ctrl = design_lqg(plant, sf, fs_hz, LqgSettings(process_noise_z=qz, process_noise_v=qv))
     else:
         raise ValueError(f"unknown controller {controller!r}")
+    reduction = getattr(plant, "reduction", None)
+    if reduction is not None:   # the 3-D design model: its reduction goes with the record
+        ctrl = dataclasses.replace(ctrl, info={**ctrl.info,
+                                               "plant_reduction": reduction.to_dict()})
     semi = ControlPlant.from_vehicle(vehicle, scheme).semi_active
     return ctrl.with_semi_active(semi)
 
 
+def design_plant(vehicle: Vehicle, scheme: str, common: dict[str, Any], speed_ms: float,
+                 flexible: Any = None) -> ControlPlant:
+    """The design model of a case: the 9-DOF plant with the car body named by
+    ``common["design_model"]``, or for ``"3d"`` the reduced linearised 3-D vehicle
+    (:func:`railride.fmbs.design_plant.reduced_plant_3d`) at ``speed_ms`` [m/s] with the
+    case's car body (``flexible``: its modal basis or ``False``; default from
+    ``common["flexible"]``) and car-body formulation."""
+    model = common.get("design_model", "beam")
+    if model != "3d":
+        return ControlPlant.from_vehicle(vehicle, scheme, carbody=model)
+    from ..fmbs.design_plant import reduced_plant_3d
+
+    if flexible is None:
+        flexible = common.get("flexible", True)
+        if flexible:
+            from ..carbody_fe import modal_basis
+
+            flexible = modal_basis(vehicle)
+    return reduced_plant_3d(vehicle, scheme, speed_ms, flexible, _settings(common))
+
+
+def ninedof_carbody(common: dict[str, Any]) -> str:
+    """Car body of the 9-DOF model that stands for the design model in the 9-DOF runs: the
+    design model's, or for ``"3d"`` the matched one (``"fe"``, or ``"rigid"``)."""
+    model = common.get("design_model", "beam")
+    if model != "3d":
+        return model
+    return "fe" if common.get("flexible", True) else "rigid"
+
+
 def design(common: dict[str, Any], scheme: str, controller: str, sf: float) -> ControllerMatrices:
-    """Controller of a scheme designed on the nominal 9-DOF model at the design speed."""
+    """Controller of a scheme designed on its design model (9-DOF, or the reduced 3-D
+    vehicle) of the nominal vehicle at the design speed."""
     import json
 
-    key = json.dumps({k: common.get(k) for k in ("track", "lead_in_s", "design_speed_kmh",
-                                                 "actuator_f_high_hz", "actuator_level_per_n",
-                                                 "design_model")},
-                     sort_keys=True)
+    keys = ["track", "lead_in_s", "design_speed_kmh", "actuator_f_high_hz",
+            "actuator_level_per_n", "design_model"]
+    if common.get("design_model") == "3d":   # the 3-D design model depends on these too
+        keys += ["flexible", "carbody_formulation"]
+    key = json.dumps({k: common.get(k) for k in keys}, sort_keys=True)
     return _design_cached(json.dumps(common["vehicle"], sort_keys=True), scheme, controller,
                           float(sf), float(common["fs_hz"]), key)
 
@@ -208,8 +243,8 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
         extra["stability"] = _stability(vehicle, flexible, common, ctrl, case)
         if variant:
             extra["ninedof_rms_wk"] = _ninedof_closed_loop_wk(common, case, vehicle, ctrl)
-        extra["design"] = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order")
-                           if k in ctrl.info}
+        extra["design"] = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
+                                                     "plant_reduction") if k in ctrl.info}
     t0 = time.perf_counter()
     try:
         result = simulate_inputs(vehicle, wi, common["lead_in_s"], flexible, actuators,
@@ -235,7 +270,7 @@ def _settings(common: dict[str, Any]):
     """The 3-D solver settings of a case (step and car-body formulation)."""
     from ..fmbs import SolverSettings
 
-    return SolverSettings(step_s=common["fmbs_step_s"],
+    return SolverSettings(step_s=common.get("fmbs_step_s", SolverSettings.step_s),
                           carbody_formulation=common.get("carbody_formulation", "constant-mass"))
 
 
@@ -260,8 +295,7 @@ def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicl
     fs = float(common["fs_hz"])
     wi, _ = _inputs(common, case["speed_kmh"], vehicle, fs)
     run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, case["scheme"],
-                                                   carbody=common.get("design_model", "beam")),
-                         ctrl)
+                                                   carbody=ninedof_carbody(common)), ctrl)
     try:
         res = next(iter_closed_loop([run], wi.displacement, wi.velocity, fs,
                                     common["lead_in_s"],

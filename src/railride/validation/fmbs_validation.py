@@ -44,6 +44,8 @@ from .agreement import compare_spectra
 from .sweep import CaseStore, run_cases
 
 VALIDATION_TAG = "fmbs-validation-v4"
+DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
+"""Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,9 @@ class ValidationConfig:
         (the seed's 9-DOF model), or ``"fe"`` / ``"rigid"`` explicitly. The beam design
         of the secondary stage is unstable with the flexible 3-D vehicle (a bogie bounce
         near 36 Hz the beam model does not have; the robustness table's poles show it).
+        ``"3d"``: the linearised 3-D vehicle itself (the same car body), reduced by balanced
+        truncation (:mod:`railride.fmbs.design_plant`); its 9-DOF runs use the matched
+        9-DOF model.
     robustness : variants (name, car-body mass factor, suspension factor)
     robustness_schemes : schemes of the robustness table
     flexible : FFRF car body (``False``: rigid, for a quick look)
@@ -102,9 +107,9 @@ class ValidationConfig:
         if self.carbody_formulation not in ("constant-mass", "ffrf"):
             raise InputError(f"car-body formulation {self.carbody_formulation!r}: expected "
                              "constant-mass or ffrf")
-        if self.design_model not in ("matched", "beam", "fe", "rigid"):
-            raise InputError(f"design model {self.design_model!r}: expected matched, beam, fe "
-                             "or rigid")
+        if self.design_model not in DESIGN_MODELS:
+            raise InputError(f"design model {self.design_model!r}: expected "
+                             f"{', '.join(DESIGN_MODELS)}")
         for name in ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s",
                      "actuator_level_per_n"):
             v = getattr(self, name)
@@ -162,13 +167,16 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
                              design_model: str = "fe",
                              actuator_f_high_hz: float = ValidationConfig.actuator_f_high_hz,
                              lead_in_s: float = ValidationConfig.lead_in_s,
-                             actuator_level_per_n: float = TABLE2_LEVEL
+                             actuator_level_per_n: float = TABLE2_LEVEL,
+                             flexible: bool = True,
+                             carbody_formulation: str = "constant-mass"
                              ) -> SchemeController:
     """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
 
     The design runs on the simplified model (``design_model`` ``"fe"``, the FE-matched one
-    and the validation's choice for the flexible car; ``"rigid"``; or ``"beam"``) at
-    ``design_speed_kmh``; H-infinity's track weights are fitted to the wheel inputs of a
+    and the validation's choice for the flexible car; ``"rigid"``; or ``"beam"``) or on the
+    reduced linearised 3-D vehicle (``"3d"``, with the car body ``flexible`` and the
+    ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights are fitted to the wheel inputs of a
     100 s record of ``track_spec`` (``{"psd", "seed", "band_m"}`` or ``{"file"}``, default
     the validation's FRA 5, seed 1, 1-150 m), LQG's process noise to the same. Designs are
     cached per process.
@@ -185,15 +193,16 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
         raise InputError(f"scheme {scheme!r}: expected one of {', '.join(work.MECHATRONIC)}")
     if controller not in ("hinf", "lqg"):
         raise InputError(f"controller {controller!r}: expected hinf or lqg")
-    if design_model not in ("beam", "fe", "rigid"):
-        raise InputError(f"design model {design_model!r}: expected beam, fe or rigid")
+    if design_model not in ("beam", "fe", "rigid", "3d"):
+        raise InputError(f"design model {design_model!r}: expected beam, fe, rigid or 3d")
     if not (np.isfinite(sf) and sf > 0):
         raise InputError(f"scaling factor SF = {sf!r}: expected a positive number")
     track = track_spec or {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
     common = {"vehicle": vehicle.to_dict(), "track": track, "lead_in_s": float(lead_in_s),
               "fs_hz": float(fs_hz), "design_speed_kmh": float(design_speed_kmh),
               "actuator_f_high_hz": float(actuator_f_high_hz),
-              "actuator_level_per_n": float(actuator_level_per_n), "design_model": design_model}
+              "actuator_level_per_n": float(actuator_level_per_n), "design_model": design_model,
+              "flexible": bool(flexible), "carbody_formulation": carbody_formulation}
     try:
         ctrl = work.design(common, scheme, controller, float(sf))
     except (ValueError, np.linalg.LinAlgError) as exc:
@@ -204,19 +213,20 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
               "actuator_f_high_hz": float(actuator_f_high_hz),
               "actuator_level_per_n": float(actuator_level_per_n),
               "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
-              "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order")
-                         if k in ctrl.info},
+              "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
+                                                   "plant_reduction") if k in ctrl.info},
               "ninedof_spectral_radius": _design_model_spectral_radius(vehicle, scheme,
-                                                                       design_model, ctrl)}
+                                                                       common, ctrl)}
     return SchemeController(scheme, ctrl, ActuatorInput(Controller(ctrl), stage_of(scheme)),
                             record)
 
 
-def _design_model_spectral_radius(vehicle: Vehicle, scheme: str, design_model: str,
+def _design_model_spectral_radius(vehicle: Vehicle, scheme: str, common: dict[str, Any],
                                   ctrl: Any) -> float:
-    """Largest |eigenvalue| of the sampled loop of ``ctrl`` on its design model (< 1: stable)."""
+    """Largest |eigenvalue| of the sampled loop of ``ctrl`` on the 9-DOF model of its
+    design model (the matched one for ``"3d"``; < 1: stable)."""
     plant = ControlPlant.from_vehicle(vehicle, f"active-{stage_of(scheme)}",
-                                      carbody=design_model)
+                                      carbody=work.ninedof_carbody(common))
     return float(spectral_radius(plant.discretise(ctrl.dt_s), ctrl))
 
 

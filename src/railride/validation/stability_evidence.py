@@ -80,7 +80,9 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
     speed_ms
         Forward speed [m/s].
     design_model
-        Car body of the design model (``"beam"``, ``"fe"`` or ``"rigid"``).
+        Car body of the design model (``"beam"``, ``"fe"`` or ``"rigid"``), or ``"3d"``
+        (the reduced linearised 3-D vehicle, :mod:`railride.fmbs.design_plant`, of
+        ``vehicle`` at ``speed_ms``).
     settings
         The run's :class:`railride.fmbs.SolverSettings` (its car-body formulation); default
         the default settings.
@@ -103,7 +105,12 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
                     ctrl.dt_s)
     three_d = loop_stability(plant, ctrl, "3-D linearised", label)
     three_d_open = loop_stability(plant, None, "3-D linearised, controller off", label)
-    cp = ControlPlant.from_vehicle(vehicle, f"active-{stage}", carbody=design_model)
+    if design_model == "3d":   # the reduced linearised 3-D vehicle of this vehicle
+        from ..fmbs.design_plant import reduced_plant_of
+
+        cp = reduced_plant_of(fm, f"active-{stage}", lin)
+    else:
+        cp = ControlPlant.from_vehicle(vehicle, f"active-{stage}", carbody=design_model)
     names = cp.system.state_names
     design_plant = cp.discretise(ctrl.dt_s)
     design = loop_stability(design_plant, ctrl, f"design model ({design_model})",
