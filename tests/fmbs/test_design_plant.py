@@ -57,9 +57,9 @@ def test_rail_lift_lifts_the_vehicle_rigidly(vehicle):
     assert f_z @ heave == pytest.approx(kn, rel=1e-9)
 
 
-@pytest.mark.slow   # ~60 s: linearisation, reduction and the full plant's response
+@pytest.mark.slow   # ~100 s: linearisation, reduction and the full plant's response
 def test_reduced_plant_follows_the_full_one_in_band(flexible_case):
-    """Below 15 Hz the reduced plant (48 states against 258) has the full plant's response
+    """Below 15 Hz the reduced plant (48 states against 264) has the full plant's response
     from the track (consistent pair z, dz = s z) and from the device forces to the car-body
     accelerations within 10 % of each channel's in-band peak (measured: 6 %), and its error
     in scaled units stays below the balanced-truncation bound."""
@@ -86,7 +86,7 @@ def test_reduced_plant_follows_the_full_one_in_band(flexible_case):
     su, sy = io_scales(full)
     err = np.linalg.norm((hf - hr) * su / sy[:, None], 2, axis=(1, 2))
     assert err.max() < red.error_bound
-    # the device's power sign: vrel row is minus the force column (as the 9-DOF plant)
+    # the ControlPlant interface: the 9-DOF plant's names
     assert isinstance(plant, ReducedPlant3D)
     assert s.output_names[:3] == ("acc_front", "acc_centre", "acc_rear")
     assert s.input_names[-2:] == ("cmd_s1", "cmd_s2")
@@ -120,7 +120,7 @@ def test_a_slow_mode_that_matters_is_refused():
         reduce_plant(sys, 1)
 
 
-@pytest.mark.slow   # ~90 s: reduced plant, H-infinity synthesis, 3-D stability evidence
+@pytest.mark.slow   # 1-4 min: reduced plant, H-infinity synthesis, 3-D stability evidence
 def test_hinf_design_on_the_3d_model_is_stable_in_the_linearised_3d_loop(vehicle):
     """An active-secondary H-infinity design on the reduced 3-D plant is stable with the
     full linearised 3-D vehicle and on its own design model."""
