@@ -26,9 +26,9 @@ LEAD_IN_S = 5.0
 """Default lead-in simulated before the analysed record [s] (both models)."""
 GRAVITY = 9.81
 """Gravitational acceleration [m/s^2]."""
-SUSPENSION_FORMULATIONS = ("linear", "connectors")
-"""Suspension of the 3-D model: one linear element about the static state (the default,
-:mod:`railride.fmbs.linear_suspension`) or its Exudyn connectors (the reference)."""
+SUSPENSION_FORMULATIONS = ("connectors", "linear")
+"""Suspension of the 3-D model: its Exudyn connectors (the reference and default) or one
+linear element about the static state (:mod:`railride.fmbs.linear_suspension`)."""
 
 
 @dataclass(frozen=True)

@@ -141,6 +141,7 @@ def add_carbody_formulation_arg(p: argparse.ArgumentParser) -> None:
                         "Exudyn's ObjectFFRFreducedOrder (the reference; docs/speed.md)")
     p.add_argument("--suspension-formulation", choices=SUSPENSION_FORMULATIONS,
                    default=SUSPENSION_FORMULATIONS[0],
-                   help="suspension: one linear element about the static state (linear) or "
-                        "its Exudyn connectors (connectors, the reference); default "
+                   help="suspension: its Exudyn connectors (connectors, the reference) or one "
+                        "linear element about the static state (linear: passive runs "
+                        "within 0.2 %% Wk RMS at 1.3x the speed); default "
                         f"{SUSPENSION_FORMULATIONS[0]} (docs/speed.md)")
