@@ -5,7 +5,9 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
 
 * variants: rigid car body, flexible car body as Exudyn's ``ObjectFFRFreducedOrder``
   (``ffrf``, the reference) and as the constant-mass small-rotation body
-  (``constant-mass``), each passive and with the validation's H-infinity active-secondary
+  (``constant-mass``), and the rigid and constant-mass ones with the suspension as one
+  linear element (``+linear-suspension``, railride.fmbs.linear_suspension), each passive
+  and with the validation's H-infinity active-secondary
   controller at 1 kHz in the step callback (designed as ``railride validate`` designs it:
   design model ``matched``, i.e. the FE-matched simplified model for the flexible car and
   the rigid one for the rigid car; ``--design-model`` for another);
@@ -14,7 +16,8 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
   the time integration, and / its process CPU time), the Python callback's share, Newton
   iterations per step, Jacobian updates, Wk RMS front / centre / rear;
 * ratios in the same process: speed-up of each variant against ``ffrf`` (passive and
-  controlled), flexible / rigid time, Wk RMS deviation of each formulation from ``ffrf``;
+  controlled) and against the variant it simplifies (``REFERENCES``), flexible / rigid
+  time, Wk RMS deviation of each formulation from ``ffrf`` and from that variant;
 * one extra run per variant with Exudyn's timers on: where the step goes (shares of the
   solver's time: right-hand side, mass matrix, Newton update, Python callback, sensor
   output, ...);
