@@ -81,7 +81,7 @@ def run_once(vehicle, wi, lead_in, flexible, settings, ctrl):
            "callback_share": m["callback_share"],
            "newton_iterations_per_step": st["newton_iterations_per_step"],
            "jacobian_updates": st["jacobian_updates"],
-           "rms_wk": {p: float(v) for p, v in ride_metrics(r)["rms_wk"].items()},
+           "rms_wk": {p: float(v) for p, v in ride_metrics(r).rms_wk.items()},
            "warnings": sorted({str(w.message)[:80] for w in caught})}
     if "timers_s" in st:
         t = st["timers_s"]

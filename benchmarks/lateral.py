@@ -55,7 +55,7 @@ def run(vehicle, track, speed_kmh, duration, lead_in, flexible=False):
         warnings.simplefilter("always", UserWarning)
         r = simulate_track(vehicle, track, v, duration, lead_in_s=lead_in, flexible=flexible)
     m = r.metadata
-    out = {"rms_wk": {p: ride_metrics(r)["rms_wk"][p] for p in POSITIONS},
+    out = {"rms_wk": {p: ride_metrics(r).rms_wk[p] for p in POSITIONS},
            "wall_time_s": time.perf_counter() - t0, "steps_per_s": m["steps_per_s"],
            "contact_lost": m["contact"]["lost"],
            "warnings": [str(w.message)[:200] for w in caught]}

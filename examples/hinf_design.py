@@ -31,11 +31,11 @@ def main(duration_s: float = 60.0, sf: float = 1.0) -> dict[str, object]:
     weights = HinfWeights(track_weights_from_inputs(wi.displacement, wi.velocity, fs, v))
     ctrl = design_hinf(plant, sf, fs, weights)
     passive = ride_metrics(simulate_passive(vehicle, wi.displacement, wi.velocity, fs,
-                                            LEAD_IN_S))["rms_wk"]
+                                            LEAD_IN_S)).rms_wk
     res = next(iter_closed_loop([ClosedLoopCase(plant, ctrl)], wi.displacement, wi.velocity,
                                 fs, LEAD_IN_S, outputs=["acc_front", "acc_centre", "acc_rear",
                                                         *plant.force_names]))
-    active = ride_metrics(res)["rms_wk"]
+    active = ride_metrics(res).rms_wk
     keep = res.time_s >= LEAD_IN_S
     peak = max(float(np.abs(res[f][keep]).max()) for f in plant.force_names)
     return {"passive": {p: passive[p] for p in REPORT_POSITIONS},

@@ -24,7 +24,7 @@ def main(duration_s: float = 60.0, speed_kmh: float = 120.0, seed: int = 1) -> d
                                        wavelength_min_m=1.0, wavelength_max_m=150.0)
     wi = wheel_inputs(track, v, t, vehicle.axle_x)
     result = simulate_passive(vehicle, wi.displacement, wi.velocity, fs, LEAD_IN_S)
-    return ride_metrics(result)["rms_wk"]
+    return ride_metrics(result).rms_wk
 
 
 if __name__ == "__main__":

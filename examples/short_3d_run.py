@@ -23,7 +23,7 @@ def main(duration_s: float = 10.0, lead_in_s: float = 3.0, flexible: bool = Fals
                                        wavelength_max_m=150.0)
     result = simulate_track(vehicle, track, v, duration_s, lead_in_s=lead_in_s,
                             channels=("vertical",), flexible=flexible)
-    return ride_metrics(result)["rms_wk"]
+    return ride_metrics(result).rms_wk
 
 
 if __name__ == "__main__":

@@ -72,4 +72,4 @@ def test_bending_shows_at_the_centre(vehicle, speed):
     c, fr = r["acc_centre"][keep], r["acc_front"][keep]
     assert np.std(c) > 1.2 * np.std(fr)
     assert np.corrcoef(c, fr)[0, 1] < -0.5
-    assert r.metadata["n_flexible_modes"] > 0 and ride_metrics(r)["rms_wk"]["centre"] > 0
+    assert r.metadata["n_flexible_modes"] > 0 and ride_metrics(r).rms_wk["centre"] > 0

@@ -43,7 +43,7 @@ def _wk(vehicle, basis, track, speed, formulation, actuators=None):
                        actuators=actuators,
                        settings=SolverSettings(step_s=STEP, carbody_formulation=formulation))
     assert r.metadata["carbody"]["formulation"] == formulation
-    return ride_metrics(r)["rms_wk"], r
+    return ride_metrics(r).rms_wk, r
 
 
 def test_passive_wk_rms_equals_the_ffrf_reference(vehicle, basis, track, speed):

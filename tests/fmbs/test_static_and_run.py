@@ -105,7 +105,7 @@ def test_result_signals_and_metadata(bounce_run):
     assert m["n_flexible_modes"] == 0 and m["realtime_factor"] > 0
     assert r.fs_hz == pytest.approx(500.0)
     metrics = ride_metrics(r)
-    assert metrics["rms_wk"]["front"] > 0
+    assert metrics.rms_wk["front"] > 0
 
 
 def test_bounce_response_matches_ninedof(bounce_run, vehicle):

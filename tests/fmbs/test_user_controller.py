@@ -57,5 +57,5 @@ def test_readme_skyhook_runs_in_3d_and_damps_the_body(runs):
     # body's absolute velocity must calm it against the residual-damping car (same track,
     # same stage; measured here: 0.58 front, 0.70 rear of its RMS over a 3 s record)
     for pos in ("front", "rear"):
-        assert ride_metrics(sky)["rms"][pos] < 0.9 * ride_metrics(zero)["rms"][pos]
+        assert ride_metrics(sky).rms[pos] < 0.9 * ride_metrics(zero).rms[pos]
     assert sky.metadata["actuators"]["devices"] == ["s1", "s2"]

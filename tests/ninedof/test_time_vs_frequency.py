@@ -39,7 +39,7 @@ def test_weighted_rms_time_vs_frequency_domain(run):
     for pos, name in (("front", "acc_front"), ("centre", "acc_centre"), ("rear", "acc_rear")):
         k = sys.output_names.index(name)
         rms_freq = np.sqrt(np.trapezoid(np.abs(H[:, k]) ** 2 * wk * s_track, f))
-        assert metrics["rms_wk"][pos] == pytest.approx(rms_freq, rel=0.03), pos
+        assert metrics.rms_wk[pos] == pytest.approx(rms_freq, rel=0.03), pos
 
 
 def test_perfect_track_gives_no_response():

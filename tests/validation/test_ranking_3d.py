@@ -43,7 +43,7 @@ def wk():
         res = simulate_track(vehicle, track, SPEED, RECORD_S, lead_in_s=LEAD_IN_S,
                              channels=("vertical",), flexible=basis, actuators=act,
                              settings=settings)
-        out[scheme] = ride_metrics(res)["rms_wk"]
+        out[scheme] = ride_metrics(res).rms_wk
     return out
 
 

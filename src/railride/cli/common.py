@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..schemes import LEAD_IN_S  # noqa: F401 (the commands import it from here)
 from ..track import Irregularity, load_track_csv
 from ..vehicle import Vehicle
+
+if TYPE_CHECKING:
+    from ..comfort.ride import RideMetrics
 
 # Default track: FRA class 5 vertical profile, wavelengths 1-150 m. With it the passive
 # 9-DOF car reaches Wk RMS of the order of the seed's 0.30 m/s^2 (front) and 0.33 m/s^2
@@ -83,12 +87,12 @@ def track_metadata(args: argparse.Namespace) -> dict:
                       "wavelength_band_m": [args.wavelength_min_m, args.wavelength_max_m]}}
 
 
-def print_comfort_table(metrics: dict) -> None:
+def print_comfort_table(metrics: RideMetrics) -> None:
     """The Wk / unweighted / 8.5-9.5 Hz band RMS table of ``ride_metrics`` output."""
     print(f"{'position':<10}{'Wk RMS':>12}{'RMS':>12}{'8.5-9.5 Hz':>12}   [m/s^2]")
-    for pos in metrics["rms_wk"]:
-        print(f"{pos:<10}{metrics['rms_wk'][pos]:12.4f}{metrics['rms'][pos]:12.4f}"
-              f"{metrics['rms_band'][pos]:12.4f}")
+    for pos in metrics.rms_wk:
+        print(f"{pos:<10}{metrics.rms_wk[pos]:12.4f}{metrics.rms[pos]:12.4f}"
+              f"{metrics.rms_band[pos]:12.4f}")
 
 
 def add_carbody_args(p: argparse.ArgumentParser, default: str = "beam",

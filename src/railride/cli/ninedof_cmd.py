@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {m.f_hz:8.3f} Hz  zeta {m.zeta:6.3f}  {m.label}")
 
     if args.json:
-        out = {"speed_kmh": args.speed_kmh, **metrics,
+        out = {"speed_kmh": args.speed_kmh, **metrics.to_dict(),
                "eigen": [m.to_dict() for m in modes],
                "carbody": carbody,
                "carbody_modes": [m.to_dict() for m in params.modes],

@@ -219,7 +219,7 @@ def _run(args: argparse.Namespace) -> int:
             for d in forces["peak_n"]))
     comfort_map = _comfort_map(args, vehicle, result, what) if args.comfort_map else None
     if args.json:
-        out = {"speed_kmh": args.speed_kmh, **metrics,
+        out = {"speed_kmh": args.speed_kmh, **metrics.to_dict(),
                "comfort": carbody_comfort(result).to_dict(),
                "wheel_loads_n": loads,
                "vehicle_mass_kg": m["vehicle_mass_kg"],

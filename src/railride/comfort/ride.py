@@ -34,24 +34,66 @@ def _analysed(result: SimulationResult, x: np.ndarray) -> np.ndarray:
     return x[result.time_s >= start - 1e-12]
 
 
+@dataclass(frozen=True)
+class RideMetrics:
+    """Weighted, unweighted and band RMS accelerations at front / centre / rear.
+
+    Attributes
+    ----------
+    rms_wk : dict
+        Position -> RMS of the weighted acceleration [m/s^2] (the weighting in
+        ``weighting``; ISO 2631-1 Wk by default).
+    rms : dict
+        Position -> RMS of the unweighted acceleration about its mean [m/s^2].
+    rms_band : dict
+        Position -> RMS of the band-passed acceleration [m/s^2] (band ``band_hz``).
+    weighting : str
+        Frequency weighting of ``rms_wk``.
+    band_hz : tuple of float
+        Pass band of ``rms_band`` [Hz].
+    """
+
+    rms_wk: dict[str, float]
+    rms: dict[str, float]
+    rms_band: dict[str, float]
+    weighting: str = "wk"
+    band_hz: tuple[float, float] = BAND_HZ
+
+    def to_dict(self) -> dict[str, dict[str, float]]:
+        """``{"rms_wk": {...}, "rms": {...}, "rms_band": {...}}``, each keyed by position."""
+        return {"rms_wk": dict(self.rms_wk), "rms": dict(self.rms),
+                "rms_band": dict(self.rms_band)}
+
+
 def ride_metrics(result: SimulationResult, weighting: str = "wk",
-                 band_hz: tuple[float, float] = BAND_HZ) -> dict[str, dict[str, float]]:
+                 band_hz: tuple[float, float] = BAND_HZ) -> RideMetrics:
     """Weighted RMS, unweighted RMS and band RMS at front / centre / rear [m/s^2].
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run with ``acc_front``, ``acc_centre``, ``acc_rear`` [m/s^2].
+    weighting : str
+        Frequency weighting of ``rms_wk`` (ISO 2631-1 Wk by default).
+    band_hz : tuple of float
+        Pass band of ``rms_band`` [Hz].
 
     Returns
     -------
-    dict
-        ``{"rms_wk": {...}, "rms": {...}, "rms_band": {...}}``, each keyed by position.
-        (``rms_wk`` holds the ``weighting`` asked for; ISO 2631-1 Wk by default.)
+    RideMetrics
+        The three figures keyed by position; ``to_dict()`` gives
+        ``{"rms_wk": {...}, "rms": {...}, "rms_band": {...}}``.
     """
     fs = result.fs_hz
-    out: dict[str, dict[str, float]] = {"rms_wk": {}, "rms": {}, "rms_band": {}}
+    rms_wk: dict[str, float] = {}
+    rms: dict[str, float] = {}
+    rms_band: dict[str, float] = {}
     for pos in POSITIONS:
         x = result[SIGNAL_OF_POSITION[pos]]
-        out["rms_wk"][pos] = _rms(_analysed(result, apply_weighting(x, fs, weighting)))
-        out["rms"][pos] = _rms(_analysed(result, x - np.mean(_analysed(result, x))))
-        out["rms_band"][pos] = _rms(_analysed(result, apply_band_pass(x, fs, band_hz)))
-    return out
+        rms_wk[pos] = _rms(_analysed(result, apply_weighting(x, fs, weighting)))
+        rms[pos] = _rms(_analysed(result, x - np.mean(_analysed(result, x))))
+        rms_band[pos] = _rms(_analysed(result, apply_band_pass(x, fs, band_hz)))
+    return RideMetrics(rms_wk, rms, rms_band, weighting, tuple(band_hz))
 
 
 def acceleration_psds(result: SimulationResult, window_s: float = 5.0

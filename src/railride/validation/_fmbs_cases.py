@@ -135,7 +135,7 @@ class ZeroForce:
 
 def summarise(result: SimulationResult, devices: tuple[str, ...], history: bool) -> dict[str, Any]:
     """Comfort figures, PSDs, peak forces and (optionally) decimated time histories."""
-    m = ride_metrics(result)
+    m = ride_metrics(result).to_dict()
     f, psds = acceleration_psds(result)
     sel = f <= PSD_MAX_HZ
     out: dict[str, Any] = {k: {p: m[k][p] for p in POSITIONS} for k in m}
@@ -269,7 +269,7 @@ def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicl
                                     strict=False))
     except DesignError:
         return None
-    wk = ride_metrics(res)["rms_wk"]
+    wk = ride_metrics(res).rms_wk
     return {p: wk[p] for p in POSITIONS} if all(math.isfinite(v) for v in wk.values()) else None
 
 

@@ -101,8 +101,9 @@ def metrics(result: SimulationResult, devices: tuple[str, ...]) -> dict[str, Any
     ride = ride_metrics(result, band_hz=BAND_HZ)
     f, psd = acceleration_psds(result, window_s=PSD_WINDOW_S)
     sel = f <= PSD_MAX_HZ
-    out: dict[str, Any] = {key: {p: ride[key][p] for p in POSITIONS}
-                           for key in ("rms_wk", "rms_band", "rms")}
+    out: dict[str, Any] = {"rms_wk": {p: ride.rms_wk[p] for p in POSITIONS},
+                           "rms_band": {p: ride.rms_band[p] for p in POSITIONS},
+                           "rms": {p: ride.rms[p] for p in POSITIONS}}
     out["psd"] = {"f_hz": f[sel].tolist(), **{p: psd[p][sel].tolist() for p in POSITIONS}}
     if devices:
         forces = np.vstack([result[f"force_{d}"][keep] for d in devices])

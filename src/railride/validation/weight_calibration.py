@@ -109,7 +109,7 @@ def calibrate_actuator_level(vehicle: Vehicle, irregularity: Irregularity,
     wi = wheel_inputs(irregularity, speed_ms, t, vehicle.axle_x)
     track_w = track_weights_from_inputs(wi.displacement, wi.velocity, fs_hz, speed_ms)
     passive = ride_metrics(simulate_passive(vehicle, wi.displacement, wi.velocity, fs_hz,
-                                            lead_in_s))["rms_wk"]
+                                            lead_in_s)).rms_wk
     seed = _seed_ratios()
     plants = {s: ControlPlant.from_vehicle(vehicle, s) for s in seed}
     cache: dict[float, tuple[float, dict, dict]] = {}
@@ -126,7 +126,7 @@ def calibrate_actuator_level(vehicle: Vehicle, irregularity: Irregularity,
                                         wi.velocity, fs_hz, lead_in_s,
                                         outputs=["acc_front", "acc_centre", "acc_rear",
                                                  *plant.force_names]))
-            wk = ride_metrics(res)["rms_wk"]
+            wk = ride_metrics(res).rms_wk
             ratios[scheme] = {p: wk[p] / passive[p] for p in POSITIONS}
             keep = res.time_s >= lead_in_s - 1e-12
             peaks[scheme] = float(max(np.max(np.abs(res[f][keep])) for f in plant.force_names))
