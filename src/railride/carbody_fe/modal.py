@@ -24,7 +24,7 @@ from .assembly import (DOF_PER_NODE, ShellModel, assemble_mass, assemble_stiffne
                        rigid_body_vectors)
 from .classify import classify_modes
 
-__all__ = ["ModalResult", "solve_lowest", "free_free_modes", "separate_rigid"]
+__all__ = ["ModalResult", "RigidSplit", "solve_lowest", "free_free_modes", "separate_rigid"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,13 +141,58 @@ def solve_lowest(
     return w2, v
 
 
+@dataclass(frozen=True, eq=False)
+class RigidSplit:
+    """Eigenpairs split into rigid-body and flexible modes (:func:`separate_rigid`).
+
+    Attributes
+    ----------
+    rigid_w2 : ndarray, shape (r,)
+        Computed (near-zero) eigenvalues of the rigid-body modes, rad^2/s^2.
+    rigid_shapes : ndarray, shape (ndof, 6)
+        Exact mass-normalised rigid-body modes: translations x, y, z, then rotations about
+        the principal axes through the centre of gravity, 1/sqrt(kg).
+    flex_w2 : ndarray, shape (n,)
+        Eigenvalues of the flexible modes, rad^2/s^2.
+    flex_shapes : ndarray, shape (ndof, n)
+        Flexible modes, M-orthogonal to the rigid ones and mass-normalised, 1/sqrt(kg).
+    mass : float
+        Total mass, kg.
+    cog : ndarray, shape (3,)
+        Centre of gravity, m.
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor about the centre of gravity, kg m^2.
+    """
+
+    rigid_w2: np.ndarray
+    rigid_shapes: np.ndarray
+    flex_w2: np.ndarray
+    flex_shapes: np.ndarray
+    mass: float
+    cog: np.ndarray
+    inertia: np.ndarray
+
+
 def separate_rigid(
     nodes: np.ndarray, m: sp.spmatrix, w2: np.ndarray, v: np.ndarray, rel_tol: float = 1e-6
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float, np.ndarray, np.ndarray]:
+) -> RigidSplit:
     """Split eigenpairs into rigid and flexible; see :class:`ModalResult`.
 
-    A mode is rigid if ``omega^2 < rel_tol * max(omega^2)`` of the computed set. Returns
-    (rigid_w2, rigid_shapes, flex_w2, flex_shapes, mass, cog, inertia).
+    Parameters
+    ----------
+    nodes : ndarray, shape (N, 3)
+        Node coordinates of the DOFs of ``m``, m.
+    m : sparse (6N, 6N)
+        Mass matrix, kg.
+    w2, v : ndarray
+        Eigenvalues (rad^2/s^2) and M-normalised eigenvectors (columns).
+    rel_tol : float
+        A mode is rigid if ``omega^2 < rel_tol * max(omega^2)`` of the computed set.
+
+    Returns
+    -------
+    RigidSplit
+        Rigid and flexible eigenpairs and the mass properties.
     """
     scale = max(float(np.max(np.abs(w2))), 1e-300)
     is_rigid = np.abs(w2) < rel_tol * scale
@@ -171,7 +216,8 @@ def separate_rigid(
     coupling = rigid.T @ (m @ flex)
     flex = flex - rigid @ coupling
     flex = flex / np.sqrt(np.einsum("ij,ij->j", flex, m @ flex))[None, :]
-    return w2[is_rigid], rigid, w2[~is_rigid], flex, mass, cog, inertia
+    return RigidSplit(rigid_w2=w2[is_rigid], rigid_shapes=rigid, flex_w2=w2[~is_rigid],
+                      flex_shapes=flex, mass=mass, cog=cog, inertia=inertia)
 
 
 def free_free_modes(
@@ -215,7 +261,8 @@ def free_free_modes(
         k, m = (r.T @ k @ r).tocsr(), (r.T @ m @ r).tocsr()
         master_nodes = model.nodes[: r.shape[1] // DOF_PER_NODE]
     w2, v = solve_lowest(k, m, n_modes + 6, sigma)
-    rw2, rigid, fw2, flex, mass, cog, inertia = separate_rigid(master_nodes, m, w2, v)
+    split = separate_rigid(master_nodes, m, w2, v)
+    rigid, flex, fw2, rw2 = split.rigid_shapes, split.flex_shapes, split.flex_w2, split.rigid_w2
     if reduction is not None:
         rigid, flex = r @ rigid, r @ flex
     freqs = np.sqrt(np.maximum(fw2, 0.0)) / (2.0 * np.pi)
@@ -230,7 +277,7 @@ def free_free_modes(
         labels=tuple(labels),
         fractions=fractions,
         effective_mass=1.0 / peak,
-        mass=mass,
-        cog=cog,
-        inertia=inertia,
+        mass=split.mass,
+        cog=split.cog,
+        inertia=split.inertia,
     )
