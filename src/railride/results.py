@@ -43,12 +43,16 @@ class SimulationResult:
     signals : name -> samples, each shape (n,)
     units : name -> unit string
     metadata : parameters, seed, versions, solver settings (JSON-serialisable)
+    diagnostics : typed run diagnostics of the model that produced the result, or None (a
+        3-D run: :class:`railride.fmbs.diagnostics.RunDiagnostics`, whose ``to_dict()`` is
+        part of ``metadata``); not written to files, so a loaded result has None
     """
 
     time_s: np.ndarray
     signals: dict[str, np.ndarray]
     units: dict[str, str]
     metadata: dict[str, Any] = field(default_factory=dict)
+    diagnostics: Any = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         n = len(self.time_s)
@@ -68,7 +72,7 @@ class SimulationResult:
         """The part of the result from ``start_s`` on (e.g. to drop a settling time)."""
         keep = self.time_s >= start_s - 1e-12
         return SimulationResult(self.time_s[keep], {k: v[keep] for k, v in self.signals.items()},
-                                dict(self.units), dict(self.metadata))
+                                dict(self.units), dict(self.metadata), self.diagnostics)
 
     def save(self, path: str | Path) -> None:
         """Write to a compressed ``.npz`` file atomically.

@@ -18,10 +18,6 @@ from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
                      positive_arg, print_comfort_table, speed_ms, track_metadata)
 
 DEFAULT_DURATION_S = 30.0
-LATERAL_KEYS = ("max_lateral_excursion_m", "flange_contact_share",
-                "flange_contact_share_by_wheel", "y_over_q_max", "y_over_q_max_by_wheel",
-                "max_axle_lateral_excursion_m", "max_flange_deflection_m", "validity",
-                "lateral_definitions")
 CHANNELS = ("vertical", "alignment", "cross_level", "gauge")
 CONTROLLED_STEP_S = 1.0e-3
 """Solver step of controlled runs unless ``--step-s`` is given [s] (as the validation)."""
@@ -194,24 +190,25 @@ def _run(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         raise SolverError(f"3-D simulation failed: {exc}") from None
     metrics = ride_metrics(result)
-    m = result.metadata
+    m, d = result.metadata, result.diagnostics     # model description, run diagnostics
+    lat = d.lateral
     body = "rigid" if args.rigid else f"flexible ({m['n_flexible_modes']} modes)"
     what = "passive" if design is None else (
         f"{args.scheme} ({args.controller} SF {args.sf:g}, {_design_carbody(args)} design model)")
     print(f"3-D run, {what}: {vehicle.name}, {body} car body, {args.speed_kmh:g} km/h, "
           f"{duration:g} s, track {track.source}")
     print_comfort_table(metrics)
-    loads = m["static_wheel_loads_n"]
+    loads = d.static_wheel_loads_n
     print("static wheel loads [kN]: " + "  ".join(f"{k} {val / 1e3:.2f}" for k, val in
                                                    loads.items()))
-    print(f"min wheel load {m['min_wheel_load_n'] / 1e3:.2f} kN; realtime factor "
-          f"{m['realtime_factor']:.2f} ({m['steps_per_s']:.0f} steps/s)")
-    print(f"lateral: max excursion {m['max_lateral_excursion_m'] * 1e3:.1f} mm, flange contact "
-          f"{100 * m['flange_contact_share']:.1f} % of the time (any wheel), max Y/Q "
-          f"{m['y_over_q_max']:.2f} (Nadal limit {m['validity']['nadal_limit']:.2f})")
-    if not m["validity"]["valid"]:
+    print(f"min wheel load {d.min_wheel_load_n / 1e3:.2f} kN; realtime factor "
+          f"{d.realtime_factor:.2f} ({d.steps_per_s:.0f} steps/s)")
+    print(f"lateral: max excursion {lat.max_lateral_excursion_m * 1e3:.1f} mm, flange contact "
+          f"{100 * lat.flange_contact_share:.1f} % of the time (any wheel), max Y/Q "
+          f"{lat.y_over_q_max:.2f} (Nadal limit {lat.validity.nadal_limit:.2f})")
+    if not d.valid:
         warnings.warn("outside the contact model's validity: "
-                      + "; ".join(m["validity"]["reasons"]))
+                      + "; ".join(lat.validity.reasons))
     forces = device_force_summary(result)
     if forces:
         print("device forces [kN]: " + "  ".join(
@@ -223,21 +220,19 @@ def _run(args: argparse.Namespace) -> int:
                "comfort": carbody_comfort(result).to_dict(),
                "wheel_loads_n": loads,
                "vehicle_mass_kg": m["vehicle_mass_kg"],
-               "realtime_factor": m["realtime_factor"],
+               "realtime_factor": d.realtime_factor,
                "n_flexible_modes": m["n_flexible_modes"],
-               "min_wheel_load_n": m["min_wheel_load_n"],
-               "contact_lost": m["contact"],
-               **{k: m[k] for k in LATERAL_KEYS},
+               "min_wheel_load_n": d.min_wheel_load_n,
+               "contact_lost": d.contact.to_dict(),
+               **lat.to_dict(),
                "duration_s": duration, "lead_in_s": LEAD_IN_S, "channels": list(channels),
                "seed": None if args.track_file else args.seed, **track_metadata(args),
                "carbody": {k: val for k, val in m["carbody"].items() if k != "modes"},
                "contact_model": m["contact_model"],
-               "solver": {**m["solver"], "wall_time_s": m["wall_time_s"],
-                          "steps": m["steps"], "steps_per_s": m["steps_per_s"],
-                          "callback_share": m["callback_share"]},
+               "solver": {**m["solver"], **d.timing()},
                "versions": m["versions"]}
         out.update({"lead_in_s": lead_in, "scheme": args.scheme,
-                    "floor_sensors": m["floor_sensors"],
+                    "floor_sensors": d.floor_sensors,
                     "controller": None if design is None else design.to_dict(),
                     "stability": stability,
                     "device_forces": forces or None, "actuators": m["actuators"]})

@@ -13,12 +13,15 @@ from .contact import WheelRailContact, hertz_contact, kalker_coefficients, kling
 from .control_hook import ActuatorInput
 from .eigen import Mode3D, eigenmodes_3d
 from .inputs import RailInputs
-from .simulate import (LEAD_IN_S, FmbsVehicle, SolverSettings, only_channels, simulate_inputs,
-                       simulate_track)
+from .diagnostics import RunDiagnostics
+from .run import only_channels, simulate_inputs, simulate_track
+from .settings import SolverSettings
+from .simulate import LEAD_IN_S, FmbsVehicle
 from .wheelset import free_wheelset_run, measured_wavelength
 
 __all__ = [
-    "ActuatorInput", "FmbsVehicle", "LEAD_IN_S", "Mode3D", "RailInputs", "SolverSettings",
+    "ActuatorInput", "FmbsVehicle", "LEAD_IN_S", "Mode3D", "RailInputs", "RunDiagnostics",
+    "SolverSettings",
     "WheelRailContact", "eigenmodes_3d", "free_wheelset_run", "hertz_contact",
     "kalker_coefficients", "klingel_wavelength", "measured_wavelength", "only_channels",
     "simulate_inputs", "simulate_track",

@@ -51,6 +51,7 @@ from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericData,
 
 from ..vehicle import Vehicle
 from .contact import nadal_limit
+from .diagnostics import ContactValidity, LateralSummary
 
 LATERAL, ROLL = 1, 3
 """Coordinates of a wheelset node (``NodeRigidBodyRxyz``): lateral y and the roll angle."""
@@ -143,9 +144,10 @@ def pure_cone_vehicle(vehicle: Vehicle) -> Vehicle:
 def lateral_summary(sig: dict[str, np.ndarray], flange_force: np.ndarray | None,
                     contact_y_rel: np.ndarray, keep: np.ndarray, vehicle: Vehicle,
                     static_loads: dict[str, float], normal_slope: float,
-                    wheels_lost: dict) -> dict:
+                    wheels_lost: dict) -> LateralSummary:
     """Lateral figures of a run (see the module docstring); adds ``flange_force_*`` and
-    ``y_over_q_*`` signals to ``sig``.
+    ``y_over_q_*`` signals to ``sig``; returns a
+    :class:`~railride.fmbs.diagnostics.LateralSummary`.
 
     Parameters
     ----------
@@ -196,27 +198,13 @@ def lateral_summary(sig: dict[str, np.ndarray], flange_force: np.ndarray | None,
     worst = max(yq_max.values())
     if worst > nadal:
         reasons.append(f"Y/Q {worst:.2f} beyond Nadal's limit {nadal:.2f}")
-    return {
-        "max_lateral_excursion_m": y_rel_max,
-        "max_axle_lateral_excursion_m": axle_max,
-        "flange_contact_share": float(np.mean(any_flange[keep])),
-        "flange_contact_share_by_wheel": share,
-        "y_over_q_max": worst,
-        "y_over_q_max_by_wheel": yq_max,
-        "max_flange_deflection_m": deflection,
-        "validity": {
-            "valid": not reasons, "reasons": reasons,
-            "excursion_limit_m": ws.flange_clearance + deflection_limit,
-            "flange_deflection_limit_m": deflection_limit,
-            "nadal_limit": nadal,
-            "flange_model": bool(ws.flange_stiffness > 0)},
-        "lateral_definitions": {
-            "max_lateral_excursion_m": "largest |lateral displacement of a wheelset's lowest "
-                                       "points (y + r0 roll) - track centre line| over "
-                                       "wheelsets, whole run (axle centre: "
-                                       "max_axle_lateral_excursion_m)",
-            "flange_contact_share": "fraction of the analysed time with any wheel in "
-                                    "flange contact",
-            "y_over_q_max": "largest Y/Q of any wheel in the analysed time (Y towards the "
-                            "track centre, Q the wheel load)"},
-    }
+    validity = ContactValidity(
+        valid=not reasons, reasons=tuple(reasons),
+        excursion_limit_m=ws.flange_clearance + deflection_limit,
+        flange_deflection_limit_m=deflection_limit, nadal_limit=nadal,
+        flange_model=bool(ws.flange_stiffness > 0))
+    return LateralSummary(
+        max_lateral_excursion_m=y_rel_max, max_axle_lateral_excursion_m=axle_max,
+        flange_contact_share=float(np.mean(any_flange[keep])),
+        flange_contact_share_by_wheel=share, y_over_q_max=worst,
+        y_over_q_max_by_wheel=yq_max, max_flange_deflection_m=deflection, validity=validity)

@@ -1,10 +1,8 @@
-"""Build, statically settle and run the 3-D vehicle; return a :class:`SimulationResult`.
+"""Build, statically settle and run the 3-D vehicle (:class:`FmbsVehicle`).
 
-Typical use::
-
-    from railride.fmbs import simulate_track
-    result = simulate_track(load_vehicle(), irregularity, speed_ms=120 / 3.6, duration_s=20)
-    ride_metrics(result)
+The entry points over wheel inputs or a track are in :mod:`railride.fmbs.run`
+(``simulate_inputs``, ``simulate_track``); the solver settings in
+:mod:`railride.fmbs.settings`.
 
 Solver: Exudyn's implicit generalized-alpha at a fixed step (adaptive step off, so the one
 ``PreStepUserFunction`` runs once per step), modified Newton with tolerances scaled to the
@@ -21,17 +19,17 @@ positive again. Releases are counted and reported in ``metadata["contact"]`` and
 Flange contact and lateral figures: :mod:`railride.fmbs.flange` (its stops follow the rails'
 lateral inputs once per step); the metadata carry ``max_lateral_excursion_m``,
 ``flange_contact_share``, ``y_over_q_max`` and a ``validity`` verdict.
-"""
 
+Run diagnostics (contact, lateral figures, timing, solver statistics) are one
+:class:`~railride.fmbs.diagnostics.RunDiagnostics`, carried by the result as
+``result.diagnostics`` and merged into its metadata.
+"""
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-
 import math
 import time as _time
 import warnings
-from dataclasses import asdict, dataclass
 from typing import Any
 
 import exudyn as exu
@@ -40,93 +38,15 @@ import numpy as np
 from ..errors import InputError, SolverError
 from ..results import SimulationResult, package_versions
 from ..schemes import GRAVITY, LEAD_IN_S
-from ..track import Irregularity, WheelInputs, wheel_inputs
 from ..vehicle import StageDamping, Vehicle
 from .assembly import VehicleModel, build_vehicle
 from .carbody import RigidCarbody
 from .control_hook import ActuatorInput
+from .diagnostics import ContactLoss, RunDiagnostics, solver_statistics
 from .flange import add_flanges, lateral_summary
 from .inputs import ContactMonitor, RailInputs
 from .sensors import SensorSet, add_sensors, collect_signals, floor_points
-
-RAMP_FRACTION = 0.4
-"""The track input is faded in over this fraction of the lead-in (2 s of the default 5 s);
-the slowest body modes (~1 Hz, 10-20 % damped) then settle within the rest of it."""
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Time-integration settings of the 3-D model.
-
-    Attributes
-    ----------
-    step_s : fixed step h [s]; 2 ms gives Wk RMS within 0.3 % of a 1 ms run with tight
-        Newton tolerances (rigid: 0.02 %; benchmarks/fmbs.py reports both) at 2-3x the speed
-    spectral_radius : generalized-alpha rho_inf (numerical damping of modes above ~1/h)
-    relative_tolerance, absolute_tolerance : Newton tolerances (absolute in the residual's
-        units per coordinate, N or N m)
-    output_every : store the sensors every this many steps
-    dense : dense LU (faster than the sparse solver for a few hundred coordinates)
-    carbody_formulation : flexible car body as the constant-mass small-rotation body
-        (``"constant-mass"``, the default, :mod:`railride.carbody_fe.ffrf`; Wk RMS within
-        0.2 % of the reference at 1.5-1.7x its speed, docs/speed.md) or as Exudyn's
-        ``ObjectFFRFreducedOrder`` (``"ffrf"``, the reference); unused for the rigid car body
-    timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
-        off by default, each timer call costs a little)
-    """
-
-    step_s: float = 2.0e-3
-    spectral_radius: float = 0.8
-    relative_tolerance: float = 2.0e-3
-    absolute_tolerance: float = 10.0
-    output_every: int = 1
-    dense: bool = True
-    carbody_formulation: str = "constant-mass"
-    timers: bool = False
-
-    def __post_init__(self) -> None:
-        from ..carbody_fe.ffrf import FORMULATIONS
-
-        if self.carbody_formulation not in FORMULATIONS:
-            raise InputError(f"car-body formulation {self.carbody_formulation!r}; expected one "
-                             f"of {', '.join(FORMULATIONS)}")
-        if not (math.isfinite(self.step_s) and 0 < self.step_s <= 0.01):
-            raise InputError(f"solver step {self.step_s!r} s; expected 0 < h <= 0.01 s")
-        if not 0.0 <= self.spectral_radius <= 1.0:
-            raise InputError(f"spectral radius {self.spectral_radius!r}; expected 0 ... 1")
-        if int(self.output_every) != self.output_every or self.output_every < 1:
-            raise InputError(f"output_every {self.output_every!r}; expected an integer >= 1")
-
-    @property
-    def fs_hz(self) -> float:
-        """Output sample rate [Hz]."""
-        return 1.0 / (self.step_s * self.output_every)
-
-    def to_dict(self) -> dict[str, Any]:
-        from .._exudyn import loaded_module_name
-
-        return {"method": "Exudyn generalized-alpha, fixed step, modified Newton",
-                **asdict(self), "fs_hz": self.fs_hz, "exudyn_module": loaded_module_name()}
-
-    def simulation_settings(self, n_steps: int) -> "exu.SimulationSettings":
-        sim = exu.SimulationSettings()
-        ti = sim.timeIntegration
-        ti.numberOfSteps = int(n_steps)
-        ti.endTime = n_steps * self.step_s
-        ti.adaptiveStep = False
-        ti.verboseMode = 0
-        ti.generalizedAlpha.spectralRadius = self.spectral_radius
-        ti.newton.relativeTolerance = self.relative_tolerance
-        ti.newton.absoluteTolerance = self.absolute_tolerance
-        ti.newton.useModifiedNewton = True
-        sim.solution.file.write = False
-        sim.solution.sensors.writePeriod = self.step_s * self.output_every * (1 - 1e-9)
-        sim.show.statistics = False
-        sim.show.computationTime = bool(self.timers)   # Exudyn collects its timers then
-        sim.linearSolver.solverType = (exu.LinearSolverType.EXUdense if self.dense
-                                       else exu.LinearSolverType.EigenSparse)
-        return sim
-
+from .settings import SolverSettings, quiet_exudyn
 
 class FmbsVehicle:
     """The 3-D vehicle in one Exudyn system (built once, run once).
@@ -367,38 +287,34 @@ class FmbsVehicle:
         units.update({k: ("-" if k.startswith("y_over_q") else "m" if k.startswith("y_rel")
                           else "N") for k in sig
                       if k.startswith(("flange_force_", "y_over_q_", "y_rel_contact"))})
-        if not lateral["validity"]["valid"]:
+        if not lateral.validity.valid:
             warnings.warn("the run left the contact model's validity: "
-                          + "; ".join(lateral["validity"]["reasons"]), UserWarning, stacklevel=2)
-        meta = self.metadata()
-        meta.update({
-            "analysis_start_s": float(lead_in_s),
-            "duration_s": float(sim_time - lead_in_s),
-            "static_wheel_loads_n": static_loads,
-            "wheel_loads_n": static_loads,
-            "min_wheel_load_n": float(min(np.min(sig[f"wheel_load_{x}"]) for x in tags)),
-            "min_linear_wheel_load_n": float(min_force.min()),
-            "contact": {"lost": bool(lost), "wheels": lost},
-            "floor_sensors": self.sensors.floor_positions,
-            "carbody_reference_m": self.sensors.reference_point,
-            "max_lateral_wheelset_displacement_m": lateral["max_axle_lateral_excursion_m"],
-            "flange_clearance_exceeded": (lateral["max_lateral_excursion_m"]
-                                          > self.vehicle.wheelset.flange_clearance),
-            **lateral,
-            "wall_time_s": wall,
-            "realtime_factor": sim_time / wall if wall > 0 else math.inf,
-            "steps": n_steps,
-            "steps_per_s": n_steps / wall if wall > 0 else math.inf,
-            "callback_time_s": callback_time[0],
-            "callback_share": callback_time[0] / wall if wall > 0 else 0.0,
-            "solver_statistics": {
+                          + "; ".join(lateral.validity.reasons), UserWarning, stacklevel=2)
+        diagnostics = RunDiagnostics(
+            analysis_start_s=float(lead_in_s),
+            duration_s=float(sim_time - lead_in_s),
+            static_wheel_loads_n=static_loads,
+            min_wheel_load_n=float(min(np.min(sig[f"wheel_load_{x}"]) for x in tags)),
+            min_linear_wheel_load_n=float(min_force.min()),
+            contact=ContactLoss(lost),
+            floor_sensors=self.sensors.floor_positions,
+            carbody_reference_m=self.sensors.reference_point,
+            flange_clearance_exceeded=(lateral.max_lateral_excursion_m
+                                       > self.vehicle.wheelset.flange_clearance),
+            lateral=lateral,
+            wall_time_s=wall,
+            realtime_factor=sim_time / wall if wall > 0 else math.inf,
+            steps=n_steps,
+            steps_per_s=n_steps / wall if wall > 0 else math.inf,
+            callback_time_s=callback_time[0],
+            callback_share=callback_time[0] / wall if wall > 0 else 0.0,
+            solver_statistics={
                 **solver_statistics(mbs, n_steps, cpu, callback_time[0]),
                 # Exudyn's array/vector/matrix allocations during the run (it warns when they
                 # reach the number of Newton iterations)
-                "exudyn_allocations": int(max(alloc[0], alloc[2], alloc[4]))},
-            **(metadata or {}),
-        })
-        return SimulationResult(t, sig, units, meta)
+                "exudyn_allocations": int(max(alloc[0], alloc[2], alloc[4]))})
+        meta = {**self.metadata(), **diagnostics.to_dict(), **(metadata or {})}
+        return SimulationResult(t, sig, units, meta, diagnostics)
 
     def metadata(self) -> dict[str, Any]:
         """Model description for results (JSON-serialisable)."""
@@ -435,119 +351,9 @@ class FmbsVehicle:
         }
 
 
-@contextlib.contextmanager
-def quiet_exudyn():
-    """Exudyn's own console output off (its solver-failure banner, statistics and hints);
-    failures reach the caller as exceptions and are reported in one line."""
-    before = exu.config.printToConsole
-    exu.config.printToConsole = False
-    try:
-        yield
-    finally:
-        exu.config.printToConsole = before
-
-
-TIMER_NAMES = ("ODE2RHS", "massMatrix", "newtonIncrement", "factorization", "totalJacobian",
-               "integrationFormula", "AERHS", "python", "writeSolution", "overhead")
-"""Exudyn solver timers reported (collected with ``SimulationSettings.show.computationTime``)."""
-
-
-def solver_statistics(mbs, n_steps: int, cpu_s: float, callback_s: float) -> dict[str, Any]:
-    """Newton statistics and (if collected) Exudyn's timer breakdown of the last run.
-
-    ``cpu_time_s`` is the process CPU time of the time integration (less sensitive to a
-    shared machine than the wall time), ``callback_time_s`` the wall time in the Python
-    step callback, ``timers_s`` Exudyn's own timers [s] (zero unless
-    ``SolverSettings.timers``; Exudyn's fast module has none).
-    """
-    solver = mbs.sys.get("dynamicSolver") if hasattr(mbs, "sys") else None
-    out: dict[str, Any] = {"cpu_time_s": float(cpu_s), "callback_time_s": float(callback_s)}
-    if solver is None:
-        return out
-    it, timer = solver.it, solver.timer
-    out.update({"newton_iterations": int(it.newtonStepsCount),
-                "newton_iterations_per_step": it.newtonStepsCount / max(1, n_steps),
-                "jacobian_updates": int(it.newtonJacobiCount)})
-    parts = {k: float(getattr(timer, k)) for k in TIMER_NAMES}
-    if sum(parts.values()) > 0:   # Exudyn measures "total" always, the parts only when asked
-        out["timers_s"] = {"total": float(timer.total), **parts}
-    return out
-
-
 def _progress(enabled: bool, total: int):
     if not enabled:
         return None
     from tqdm import tqdm
 
     return tqdm(total=total, unit="step", desc="fmbs", leave=False)
-
-
-def simulate_inputs(vehicle: Vehicle, inputs: WheelInputs, lead_in_s: float = LEAD_IN_S,
-                    flexible: Any = False, actuators: ActuatorInput | None = None,
-                    settings: SolverSettings = SolverSettings(), progress: bool = False,
-                    metadata: dict | None = None, ramp_s: float | None = None,
-                    floor_sensors: Any = ()) -> SimulationResult:
-    """Run the 3-D vehicle over given wheel inputs (sampled at the solver step).
-
-    The inputs are faded in over ``ramp_s`` (default: ``RAMP_FRACTION`` of the lead-in) so
-    that the vehicle, settled on a perfect track, starts without an impact.
-    """
-    fm = FmbsVehicle(vehicle, inputs.speed_ms, flexible, actuators, settings,
-                     floor_sensors=floor_sensors)
-    ramp = RAMP_FRACTION * lead_in_s if ramp_s is None else float(ramp_s)
-    if ramp > lead_in_s + 1e-12:
-        raise InputError(f"input ramp {ramp:g} s is longer than the lead-in {lead_in_s:g} s")
-    rails = RailInputs.from_wheel_inputs(inputs, fm.model, settings.step_s).with_ramp(ramp)
-    meta = {"input_ramp_s": ramp, **(metadata or {})}
-    return fm.run(rails, lead_in_s, progress, meta)
-
-
-def simulate_track(vehicle: Vehicle, track: Irregularity, speed_ms: float, duration_s: float,
-                   lead_in_s: float = LEAD_IN_S, channels: tuple[str, ...] | None = None,
-                   flexible: Any = False, actuators: ActuatorInput | None = None,
-                   settings: SolverSettings = SolverSettings(), progress: bool = False,
-                   metadata: dict | None = None, floor_sensors: Any = ()) -> SimulationResult:
-    """Run the 3-D vehicle over a track at constant speed.
-
-    Parameters
-    ----------
-    track : Irregularity
-    speed_ms : forward speed [m/s]
-    duration_s : analysed duration [s]; ``lead_in_s`` more is simulated before it
-    channels : irregularity channels to apply (default all four: vertical, alignment,
-        cross_level, gauge); e.g. ``("vertical",)`` for a vertical-only run as in the 9-DOF model
-    actuators : ActuatorInput, optional
-        A controller (any object with ``step`` and ``dt_s``, :mod:`railride.fmbs.control_hook`)
-        and the stage it drives.
-    floor_sensors : sequence of (x, y)
-        Extra floor acceleration sensors [m] (:class:`FmbsVehicle`).
-    """
-    h = settings.step_s
-    n = int(round((lead_in_s + duration_s) / h))
-    if n < 1:
-        raise InputError(f"duration {duration_s!r} s; expected a positive duration")
-    t = np.arange(n + 1) * h
-    wi = wheel_inputs(track, speed_ms, t, vehicle.axle_x)
-    if channels is not None:
-        wi = only_channels(wi, channels)
-    meta = {"track_source": track.source, "channels": list(channels or
-                                                           ("vertical", "alignment",
-                                                            "cross_level", "gauge")),
-            **(metadata or {})}
-    return simulate_inputs(vehicle, wi, lead_in_s, flexible, actuators, settings, progress, meta,
-                           floor_sensors=floor_sensors)
-
-
-def only_channels(wi: WheelInputs, channels: tuple[str, ...]) -> WheelInputs:
-    """The same wheel inputs with every channel not in ``channels`` set to zero."""
-    from dataclasses import replace
-
-    known = {"vertical": ("displacement", "velocity"), "alignment": ("alignment",
-             "alignment_velocity"), "cross_level": ("cross_level", "cross_level_velocity"),
-             "gauge": ("gauge", "gauge_velocity")}
-    bad = [c for c in channels if c not in known]
-    if bad:
-        raise InputError(f"unknown track channel {bad[0]!r}; expected {', '.join(known)}")
-    zero = {f: np.zeros_like(getattr(wi, f)) for c, fs in known.items() if c not in channels
-            for f in fs}
-    return replace(wi, **zero)

@@ -39,7 +39,8 @@ from ..vehicle import Vehicle
 from .contact import klingel_wavelength
 from .eigen import Mode3D, eigenmodes_3d
 from .inputs import RailInputs
-from .simulate import FmbsVehicle, SolverSettings
+from .settings import SolverSettings
+from .simulate import FmbsVehicle
 
 LATERAL_SHARE_MIN = 0.5
 """Kinetic-energy share of lateral coordinates that makes a mode lateral [-]."""

@@ -21,7 +21,7 @@ from ..vehicle import Vehicle
 from .assembly import (WHEELSET_REFERENCE_ANGLES, _rigid_body, add_wheel_contact,
                        static_load_paths)
 from .contact import WheelRailContact, klingel_wavelength
-from .simulate import SolverSettings
+from .settings import SolverSettings
 
 
 def free_wheelset_run(vehicle: Vehicle, speed_ms: float, y0_m: float = 1.0e-3,

@@ -172,11 +172,6 @@ def floor_map_record(vehicle: Vehicle, result: SimulationResult) -> dict[str, An
     return data
 
 
-LATERAL_KEYS = ("max_lateral_excursion_m", "flange_contact_share", "y_over_q_max",
-                "max_flange_deflection_m", "validity")
-"""Lateral figures of a 3-D run kept per case (:mod:`railride.fmbs.flange`)."""
-
-
 def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
     """One 3-D run (passive or controlled); JSON-serialisable record."""
     from ..carbody_fe import modal_basis
@@ -224,10 +219,16 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
         rec["comfort_map"] = floor_map_record(vehicle, result)
     rec.update(extra)
     rec["wall_time_s"] = time.perf_counter() - t0
-    rec["realtime_factor"] = result.metadata.get("realtime_factor")
-    rec["wheel_loads_n"] = result.metadata.get("wheel_loads_n")
-    rec["min_wheel_load_n"] = result.metadata.get("min_wheel_load_n")
-    rec["lateral"] = {k: result.metadata.get(k) for k in LATERAL_KEYS}
+    d = result.diagnostics
+    lat = d.lateral     # the lateral figures kept per case (:mod:`railride.fmbs.flange`)
+    rec["realtime_factor"] = d.realtime_factor
+    rec["wheel_loads_n"] = dict(d.static_wheel_loads_n)
+    rec["min_wheel_load_n"] = d.min_wheel_load_n
+    rec["lateral"] = {"max_lateral_excursion_m": lat.max_lateral_excursion_m,
+                      "flange_contact_share": lat.flange_contact_share,
+                      "y_over_q_max": lat.y_over_q_max,
+                      "max_flange_deflection_m": lat.max_flange_deflection_m,
+                      "validity": lat.validity.to_dict()}
     return rec
 
 

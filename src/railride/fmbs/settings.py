@@ -1,0 +1,105 @@
+"""Time-integration settings of the 3-D model and a quiet context for Exudyn's solvers.
+
+Solver: Exudyn's implicit generalized-alpha at a fixed step (adaptive step off, so the one
+``PreStepUserFunction`` runs once per step), modified Newton with tolerances scaled to the
+force level (:class:`SolverSettings`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import exudyn as exu
+
+from ..errors import InputError
+
+__all__ = ["SolverSettings", "quiet_exudyn"]
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Time-integration settings of the 3-D model.
+
+    Attributes
+    ----------
+    step_s : fixed step h [s]; 2 ms gives Wk RMS within 0.3 % of a 1 ms run with tight
+        Newton tolerances (rigid: 0.02 %; benchmarks/fmbs.py reports both) at 2-3x the speed
+    spectral_radius : generalized-alpha rho_inf (numerical damping of modes above ~1/h)
+    relative_tolerance, absolute_tolerance : Newton tolerances (absolute in the residual's
+        units per coordinate, N or N m)
+    output_every : store the sensors every this many steps
+    dense : dense LU (faster than the sparse solver for a few hundred coordinates)
+    carbody_formulation : flexible car body as the constant-mass small-rotation body
+        (``"constant-mass"``, the default, :mod:`railride.carbody_fe.ffrf`; Wk RMS within
+        0.2 % of the reference at 1.5-1.7x its speed, docs/speed.md) or as Exudyn's
+        ``ObjectFFRFreducedOrder`` (``"ffrf"``, the reference); unused for the rigid car body
+    timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
+        off by default, each timer call costs a little)
+    """
+
+    step_s: float = 2.0e-3
+    spectral_radius: float = 0.8
+    relative_tolerance: float = 2.0e-3
+    absolute_tolerance: float = 10.0
+    output_every: int = 1
+    dense: bool = True
+    carbody_formulation: str = "constant-mass"
+    timers: bool = False
+
+    def __post_init__(self) -> None:
+        from ..carbody_fe.ffrf import FORMULATIONS
+
+        if self.carbody_formulation not in FORMULATIONS:
+            raise InputError(f"car-body formulation {self.carbody_formulation!r}; expected one "
+                             f"of {', '.join(FORMULATIONS)}")
+        if not (math.isfinite(self.step_s) and 0 < self.step_s <= 0.01):
+            raise InputError(f"solver step {self.step_s!r} s; expected 0 < h <= 0.01 s")
+        if not 0.0 <= self.spectral_radius <= 1.0:
+            raise InputError(f"spectral radius {self.spectral_radius!r}; expected 0 ... 1")
+        if int(self.output_every) != self.output_every or self.output_every < 1:
+            raise InputError(f"output_every {self.output_every!r}; expected an integer >= 1")
+
+    @property
+    def fs_hz(self) -> float:
+        """Output sample rate [Hz]."""
+        return 1.0 / (self.step_s * self.output_every)
+
+    def to_dict(self) -> dict[str, Any]:
+        from .._exudyn import loaded_module_name
+
+        return {"method": "Exudyn generalized-alpha, fixed step, modified Newton",
+                **asdict(self), "fs_hz": self.fs_hz, "exudyn_module": loaded_module_name()}
+
+    def simulation_settings(self, n_steps: int) -> "exu.SimulationSettings":
+        sim = exu.SimulationSettings()
+        ti = sim.timeIntegration
+        ti.numberOfSteps = int(n_steps)
+        ti.endTime = n_steps * self.step_s
+        ti.adaptiveStep = False
+        ti.verboseMode = 0
+        ti.generalizedAlpha.spectralRadius = self.spectral_radius
+        ti.newton.relativeTolerance = self.relative_tolerance
+        ti.newton.absoluteTolerance = self.absolute_tolerance
+        ti.newton.useModifiedNewton = True
+        sim.solution.file.write = False
+        sim.solution.sensors.writePeriod = self.step_s * self.output_every * (1 - 1e-9)
+        sim.show.statistics = False
+        sim.show.computationTime = bool(self.timers)   # Exudyn collects its timers then
+        sim.linearSolver.solverType = (exu.LinearSolverType.EXUdense if self.dense
+                                       else exu.LinearSolverType.EigenSparse)
+        return sim
+
+
+@contextlib.contextmanager
+def quiet_exudyn():
+    """Exudyn's own console output off (its solver-failure banner, statistics and hints);
+    failures reach the caller as exceptions and are reported in one line."""
+    before = exu.config.printToConsole
+    exu.config.printToConsole = False
+    try:
+        yield
+    finally:
+        exu.config.printToConsole = before
