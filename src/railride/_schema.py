@@ -104,3 +104,18 @@ def _parse_number(value: Any, kind: type, meta: Any, where: str, key: str) -> fl
     if check == "poisson" and not 0 <= value < 0.5:
         raise InputError(f"{where}: key '{key}' = {value!r}, expected 0 <= value < 0.5")
     return int(value) if kind is int else float(value)
+
+
+# Metadata keys for fields: ``positive`` (strictly > 0), ``nonnegative`` (>= 0),
+# ``fraction`` (0 <= value < 1).
+_POS = {"check": "positive"}
+_NONNEG = {"check": "nonnegative"}
+_FRAC = {"check": "fraction"}
+
+
+def _pos(unit: str) -> Any:
+    return dataclasses.field(metadata={**_POS, "unit": unit})
+
+
+def _nonneg(unit: str) -> Any:
+    return dataclasses.field(metadata={**_NONNEG, "unit": unit})
