@@ -8,8 +8,8 @@ import pytest
 from railride.control import (ClosedLoopCase, Controller, DesignError, SemiActiveLaw, check_stable,
                               design_lqg, simulate_closed_loop)
 from railride.control.actuators import non_dissipative_fraction
-from railride.control.closed_loop import (_batch_commands, _batch_loop, discrete_response,
-                                          valve_plant)
+from railride.control.closed_loop import discrete_response
+from railride.control.semi_active_loop import _batch_commands, _batch_loop, valve_plant
 from railride.control.controller import ControllerMatrices, closed_loop
 from railride.errors import InputError
 

@@ -34,7 +34,8 @@ Semi-active devices (:attr:`railride.control.actuators.SemiActiveLaw.lag`):
   *design* model are unchanged (an LQG observer still assumes a lag on the Eq. 9 target
   force it is fed); only the simulated device differs.
 
-Both paths give the same result for a linear case (checked by the tests).
+Both paths give the same result for a linear case (checked by the tests). The batched
+loop and the valve plant are in :mod:`railride.control.semi_active_loop`.
 """
 
 from __future__ import annotations
@@ -47,14 +48,12 @@ import numpy as np
 from scipy.signal import lfilter
 
 from ..errors import InputError
-from ..ninedof.model import TRACK_INPUTS
 from ..ninedof.run import UNITS as NINEDOF_UNITS
-from ..ninedof.simulate import foh_matrices
 from ..results import SimulationResult, package_versions
 from ._threads import blas_threads
-from .actuators import semi_active_coefficient
 from .controller import ControllerMatrices, DesignError, closed_loop
 from .plant import ControlPlant, DiscretePlant
+from .semi_active_loop import _batch_loop, _Trace
 
 
 @dataclass(frozen=True)
@@ -64,50 +63,6 @@ class ClosedLoopCase:
     plant: ControlPlant
     controller: ControllerMatrices
     labels: dict[str, Any] = field(default_factory=dict, compare=False)
-
-
-@dataclass(frozen=True)
-class ValvePlant(DiscretePlant):
-    """Sampled 9-DOF plant whose device forces are inputs (semi-active valve mode).
-
-    ``x[k+1] = Ad x[k] + Bw0 w[k] + Bw1 w[k+1] + Bu F[k]``,
-    ``y[k] = C x[k] + Dw w[k] + Du F[k]``: the 18 states of the 9-DOF model (no lag
-    states), track inputs first-order hold, applied forces ``F`` [N] held over each
-    interval. ``force_<d>`` outputs are ``F`` itself (``Du`` identity rows); the
-    accelerations have a direct feed-through of ``F``, the velocities ``vrel_<d>`` none.
-    See the module docstring for why the valve mode bypasses the plant's lag.
-
-    Attributes
-    ----------
-    Du : numpy.ndarray
-        Feed-through of the applied forces, shape (n_outputs, n_devices).
-    """
-
-    Du: np.ndarray
-
-    def rows_u(self, names: tuple[str, ...] | list[str]) -> np.ndarray:
-        """``Du`` rows of the named outputs."""
-        return self.Du[[self.output_names.index(n) for n in names]]
-
-
-def valve_plant(plant: ControlPlant, dt_s: float) -> ValvePlant:
-    """The exact sampled plant of ``plant`` without its lag states, forces as inputs.
-
-    Parameters
-    ----------
-    plant
-        Scheme plant; its continuous model ``[9-DOF states, force_<d>]`` is split at the
-        lag states (the lag's input column is the 9-DOF force input).
-    dt_s
-        Sample interval [s].
-    """
-    s = plant.system
-    nd, nw = plant.n_devices, len(TRACK_INPUTS)
-    n = s.A.shape[0] - nd
-    B = np.hstack([s.B[:n, :nw], s.A[:n, n:]])          # [track, applied forces]
-    Ad, B0, B1 = foh_matrices(s.A[:n, :n], B, dt_s)
-    return ValvePlant(float(dt_s), Ad, B0[:, :nw], B1[:, :nw], B0[:, nw:] + B1[:, nw:],
-                      s.C[:, :n], s.D[:, :nw], s.output_names, s.C[:, n:].copy())
 
 
 def discrete_response(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, H: np.ndarray,
@@ -163,186 +118,6 @@ def _recursion_ok(Phi: np.ndarray, G0: np.ndarray, G1: np.ndarray, w: np.ndarray
     res = terms[0] - terms[1] - terms[2] - terms[3]
     scale = sum(np.abs(t).max(axis=1) for t in terms)[:, None]
     return bool(np.all(np.abs(res) <= rtol * scale + 1e-300))
-
-
-@dataclass
-class _Trace:
-    """Signals of one case of the batched loop: commands ``u`` [N] (n_devices, n),
-    requested outputs ``y`` (n_outputs, n) or ``None``, valve coefficients ``c``
-    [N s/m] (n_devices, n) or ``None`` (not a valve)."""
-
-    u: np.ndarray
-    y: np.ndarray | None
-    c: np.ndarray | None
-
-
-def _batch_commands(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant],
-                    w: np.ndarray, outputs: Sequence[Sequence[str]] | None = None):
-    """Commands (n_devices, n) of every case from one batched time loop; with ``outputs``
-    (names per case) also those plant outputs (n_outputs, n), as a pair of lists
-    (see :func:`_batch_loop`)."""
-    traces = _batch_loop(cases, plants, w, outputs)
-    cmds = [t.u for t in traces]
-    return cmds if outputs is None else (cmds, [t.y for t in traces])
-
-
-def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant],
-                w: np.ndarray, outputs: Sequence[Sequence[str]] | None = None
-                ) -> list[_Trace]:
-    """All cases in one batched time loop.
-
-    ``plants`` are the cases' sampled plants (:meth:`ControlPlant.discretise`); a valve-mode
-    case runs on :func:`valve_plant` of its plant instead (module docstring). Per case the
-    loop vector is ``s[k] = [x_plant; x_controller; F[k]; u[k]; w[k]; w[k+1]]`` (padded to
-    common sizes over the batch), ``F`` the plant's device input (the command ``u`` for a
-    force lag, the applied force ``c vrel`` for a valve) and ``u`` the Eq. 9 command the
-    controller's observer is fed. One batched product per step gives the next state and,
-    for the next sample, the controller reference without the force feed-through ``r0``
-    and the relative velocities ``v``::
-
-        [z[k+1]; r0[k+1]; v[k+1]] = Mbig s[k]
-        force lag:  u = clip(r0, min(d_min v, d_max v), max(...)),  F = u
-        valve:      F = c v,  r = r0 + R F,  c_dem = coefficient(r, v),  u = c_dem v,
-                    c <- a c + (1 - a) c_dem
-
-    (Eq. 9 in clip form, see :func:`railride.control.actuators.semi_active_force`, and as a
-    coefficient, :func:`railride.control.actuators.semi_active_coefficient`; ``R`` the
-    accelerations' feed-through of ``F`` seen by the controller).
-    The track enters through the last columns, so nothing is precomputed per case.
-    Requested plant outputs ride along as extra rows (``y[k+1] = C x[k+1] + D w[k+1]``;
-    the force feed-through ``Du F`` is added after the loop), which costs less than a
-    separate linear run per case afterwards.
-    """
-    B, N = len(cases), w.shape[1]
-    nu = max(c.plant.n_devices for c in cases)
-    nw = w.shape[0]
-    valve = [c.controller.semi_active is not None and c.controller.semi_active.is_valve
-             for c in cases]
-    vcache: dict[tuple, ValvePlant] = {}
-
-    def plant_of(b: int) -> DiscretePlant:
-        if not valve[b]:
-            return plants[b]
-        c = cases[b].plant
-        key = (c.scheme, c.lag.time_constant_s, c.params, plants[b].dt_s)
-        if key not in vcache:
-            vcache[key] = valve_plant(c, plants[b].dt_s)
-        return vcache[key]
-
-    plants = [plant_of(b) for b in range(B)]
-    n = max(p.Ad.shape[0] + c.controller.order for c, p in zip(cases, plants))
-    fs_, us_ = slice(n, n + nu), slice(n + nu, n + 2 * nu)
-    w0_, w1_ = slice(n + 2 * nu, n + 2 * nu + nw), slice(n + 2 * nu + nw, n + 2 * nu + 2 * nw)
-    ns = n + 2 * nu + 2 * nw
-    M = np.zeros((B, n, ns))                   # z[k+1] from s[k]
-    G = np.zeros((B, 2 * nu, n))               # [r0; v] from z (same sample)
-    Gw = np.zeros((B, 2 * nu, nw))             # ... and from w (same sample)
-    R = np.zeros((B, nu, nu))                  # r = r0 + R F
-    linear = np.zeros((B, nu), dtype=bool)
-    d_lo, d_hi = np.zeros((B, nu)), np.ones((B, nu))
-    a_lag = np.zeros((B, 1))
-    Du: list[np.ndarray | None] = [None] * B
-    for b, (case, P) in enumerate(zip(cases, plants)):
-        K, nd, npl = case.controller, case.plant.n_devices, P.Ad.shape[0]
-        Ca, Da = P.rows(K.sensor_names)
-        Cv, Dv = P.rows(case.plant.vrel_names)
-        nk = K.order
-        xs, cs_ = slice(0, npl), slice(npl, npl + nk)
-        fb, ub = slice(n, n + nd), slice(n + nu, n + nu + nd)
-        M[b, xs, xs], M[b, xs, fb] = P.Ad, P.Bu
-        M[b, xs, w0_], M[b, xs, w1_] = P.Bw0, P.Bw1
-        M[b, cs_, xs], M[b, cs_, cs_] = K.By @ Ca, K.A
-        M[b, cs_, ub], M[b, cs_, w0_] = K.Bu, K.By @ Da
-        G[b, :nd, xs], G[b, :nd, cs_], Gw[b, :nd] = K.Dy @ Ca, K.C, K.Dy @ Da
-        G[b, nu:nu + nd, xs], Gw[b, nu:nu + nd] = Cv, Dv
-        law = K.semi_active
-        if law is None:
-            linear[b, :nd] = True
-        else:
-            d_lo[b], d_hi[b] = law.d_min, law.d_max
-        if valve[b]:
-            Fa = P.rows_u(K.sensor_names)
-            M[b, cs_, fb] = K.By @ Fa
-            R[b, :nd, :nd] = K.Dy @ Fa
-            a_lag[b] = case.plant.lag.pole_factor(P.dt_s)
-            Du[b] = P.rows_u(list(outputs[b])) if outputs is not None and outputs[b] else None
-    GM = G @ M                                  # g[k+1] = G z[k+1] + Gw w[k+1]
-    GM[:, :, w1_] += Gw
-    ny = max((len(o) for o in outputs), default=0) if outputs is not None else 0
-    Y = np.zeros((B, ny, ns))                   # y[k+1] = C x[k+1] + D w[k+1]
-    Y0 = np.zeros((B, ny))
-    for b, P in enumerate(plants):
-        if ny and outputs[b]:
-            Co, Do = P.rows(list(outputs[b]))
-            npl, m = P.Ad.shape[0], len(outputs[b])
-            Y[b, :m] = Co @ M[b, :npl]
-            Y[b, :m, w1_] += Do
-            Y0[b, :m] = Do @ w[:, 0]
-    Mbig = np.concatenate([M, GM, Y], axis=1)   # (B, n + 2 nu + ny, ns)
-    any_linear, any_valve, all_valve = bool(linear.any()), any(valve), all(valve)
-    is_valve = np.array(valve)[:, None]
-    wT = np.ascontiguousarray(np.vstack([w, np.hstack([w[:, 1:], w[:, -1:]])]).T)  # (N, 2nw)
-    s = np.zeros((B, ns, 1))
-    o = np.zeros((B, n + 2 * nu + ny, 1))
-    out = np.zeros((N, B, nu))                  # time-major: contiguous writes
-    yout = np.zeros((N, B, ny))
-    yout[0] = Y0
-    cf = np.zeros((B, 2, nu))                   # valve coefficients c [N s/m], forces F [N]
-    c, f = cf[:, 0], cf[:, 1]
-    c[:] = d_lo                                 # valves at rest: d_min
-    c_dem = np.empty((B, nu))
-    f3 = f[:, :, None]
-    rf = np.zeros((B, nu, 1))
-    if any_valve:
-        cfout = np.zeros((N, B, 2, nu))
-    g = Gw @ w[:, 0]                            # sample 0: state at rest
-    gy = slice(n, n + 2 * nu)
-    for k in range(N):
-        r, v = g[:, :nu], g[:, nu:]
-        if any_valve:
-            np.multiply(c, v, out=f)            # F[k] = c[k] vrel[k] (unused if no valve)
-            np.matmul(R, f3, out=rf)
-            r += rf[:, :, 0]                    # the accelerations' share of F[k]
-            semi_active_coefficient(r, v, d_lo, d_hi, out=c_dem)
-            u = c_dem * v                       # Eq. 9 target force
-        if not all_valve:
-            lo, hi = d_lo * v, d_hi * v
-            u9 = np.minimum(np.maximum(r, np.minimum(lo, hi)), np.maximum(lo, hi))
-            u = np.where(is_valve, u, u9) if any_valve else u9
-        if any_linear:
-            u = np.where(linear, r, u)
-        out[k] = u
-        if any_valve:
-            cfout[k] = cf
-            s[:, fs_, 0] = f if all_valve else np.where(is_valve, f, u)
-            c -= c_dem                          # exact ZOH of the valve lag:
-            c *= a_lag                          # c[k+1] = a c[k] + (1 - a) c_dem[k]
-            c += c_dem
-            np.maximum(c, d_lo, out=c)          # rounding only
-            np.minimum(c, d_hi, out=c)
-        else:
-            s[:, fs_, 0] = u
-        s[:, us_, 0] = u
-        s[:, n + 2 * nu:, 0] = wT[k]
-        np.matmul(Mbig, s, out=o)
-        s[:, :n] = o[:, :n]
-        g = o[:, gy, 0]
-        if ny and k + 1 < N:
-            yout[k + 1] = o[:, n + 2 * nu:, 0]
-    out = out.transpose(1, 2, 0)
-    yout = yout.transpose(1, 2, 0)
-    if any_valve:
-        cout, fout = cfout[:, :, 0].transpose(1, 2, 0), cfout[:, :, 1].transpose(1, 2, 0)
-    traces = []
-    for b, case in enumerate(cases):
-        nd = case.plant.n_devices
-        y = None
-        if outputs is not None:
-            y = yout[b, :len(outputs[b])]
-            if valve[b] and Du[b] is not None:
-                y = y + Du[b] @ fout[b, :nd]
-        traces.append(_Trace(out[b, :nd], y, cout[b, :nd] if valve[b] else None))
-    return traces
 
 
 def _check_inputs(displacement: np.ndarray, velocity: np.ndarray) -> np.ndarray:
