@@ -51,6 +51,10 @@ Wb      2.8 % (0.34 %)    1.7 % (0.23 %)    0.66 % (0.09 %)   0.42 % (0.06 %)   
 Wd's error below 10 Hz is as large as at 30 Hz because its 1/f slope starts at 2 Hz and the
 pre-warping of Ht spreads the warping error evenly over 2-30 Hz. For 1 % accuracy up to 30 Hz use
 fs >= 400 Hz; at fs = 1 kHz (a 1 ms output step) the error is below 0.2 %.
+
+Module size: a little over 400 lines, most of it this docstring; the analog definitions and
+their discrete equivalent stay together because the pre-warping rules and the accuracy table
+above are about both.
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
-"""Tables, Markdown summary and figures of the 9-DOF study (written atomically)."""
+"""Tables, Markdown summary, figures and the ``--json`` summary of the 9-DOF study.
+
+Files are written atomically.
+"""
 
 from __future__ import annotations
 
@@ -180,3 +183,32 @@ def summary_markdown(result: dict[str, Any]) -> str:
               f"{meta.get('cases_total', '?')} cases computed in this run (the others came "
               "from the case store).", ""]
     return "\n".join(lines)
+
+
+def issue_json(result: dict[str, Any]) -> dict[str, Any]:
+    """The ``--json`` summary: ``passive``, ``cases``, ``response_time``.
+
+    ``rms_wk`` / ``rms_band`` are ``{front, centre}`` in m/s^2, ``peak_force_n`` in N,
+    ``non_dissipative_fraction`` (semi-active cases: share of samples with ``F v_rel < 0``,
+    largest over the devices), ``tr_ms`` in ms; ``metadata`` adds what produced them (speed, track, seed, versions).
+    """
+    pos = ("front", "centre")
+
+    def two(d: dict) -> dict:
+        return {p: float(d[p]) for p in pos}
+
+    pas = result["passive"]
+    meta = result.get("metadata", {})
+    return {
+        "passive": {"rms_wk": two(pas["rms_wk"]), "rms_band": two(pas["rms_band"])},
+        "cases": [{"scheme": c["scheme"], "controller": c["controller"], "sf": float(c["sf"]),
+                   "rms_wk": two(c["rms_wk"]), "rms_band": two(c["rms_band"]),
+                   "peak_force_n": float(c["peak_force_n"]),
+                   **({"non_dissipative_fraction": c.get("non_dissipative_fraction")}
+                      if c["scheme"].startswith("semi-active") else {})}
+                  for c in result["cases"]],
+        "response_time": [{"scheme": r["scheme"], "tr_ms": float(r["tr_ms"]),
+                           "rms_wk": two(r["rms_wk"])} for r in result["response_time"]],
+        "metadata": {k: meta.get(k) for k in ("study", "vehicle", "track", "config",
+                                              "versions", "wall_time_s")},
+    }

@@ -48,6 +48,7 @@ from ..schemes import LEAD_IN_S, stage_of
 from ..track import Irregularity, wheel_inputs
 from ..vehicle import Vehicle
 from . import _study_work as work
+from ._study_report import issue_json  # noqa: F401 (the --json summary, imported from here)
 from .sweep import CaseStore
 
 STUDY_TAG = "railride-ninedof-study-v1"
@@ -385,32 +386,3 @@ def _assemble(specs: list[dict], records: list, passive: dict, cfg: StudyConfig,
 def default_jobs() -> int:
     """Worker processes by default: up to 2 (the project machine's cores)."""
     return max(1, min(2, os.cpu_count() or 1))
-
-
-def issue_json(result: dict[str, Any]) -> dict[str, Any]:
-    """The ``--json`` summary: ``passive``, ``cases``, ``response_time``.
-
-    ``rms_wk`` / ``rms_band`` are ``{front, centre}`` in m/s^2, ``peak_force_n`` in N,
-    ``non_dissipative_fraction`` (semi-active cases: share of samples with ``F v_rel < 0``,
-    largest over the devices), ``tr_ms`` in ms; ``metadata`` adds what produced them (speed, track, seed, versions).
-    """
-    pos = ("front", "centre")
-
-    def two(d: dict) -> dict:
-        return {p: float(d[p]) for p in pos}
-
-    pas = result["passive"]
-    meta = result.get("metadata", {})
-    return {
-        "passive": {"rms_wk": two(pas["rms_wk"]), "rms_band": two(pas["rms_band"])},
-        "cases": [{"scheme": c["scheme"], "controller": c["controller"], "sf": float(c["sf"]),
-                   "rms_wk": two(c["rms_wk"]), "rms_band": two(c["rms_band"]),
-                   "peak_force_n": float(c["peak_force_n"]),
-                   **({"non_dissipative_fraction": c.get("non_dissipative_fraction")}
-                      if c["scheme"].startswith("semi-active") else {})}
-                  for c in result["cases"]],
-        "response_time": [{"scheme": r["scheme"], "tr_ms": float(r["tr_ms"]),
-                           "rms_wk": two(r["rms_wk"])} for r in result["response_time"]],
-        "metadata": {k: meta.get(k) for k in ("study", "vehicle", "track", "config",
-                                              "versions", "wall_time_s")},
-    }
