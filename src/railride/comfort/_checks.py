@@ -35,26 +35,26 @@ def as_signal(x: object, name: str = "signal", min_samples: int = 1, axis: int =
     return arr
 
 
-def positive(value: object, name: str) -> float:
-    """Return ``value`` as a finite float > 0, or raise InputError."""
+def _finite_number(value: object, name: str, kind: str, bound: str, ok) -> float:
+    """``value`` as a finite float with ``ok(v)`` true, or an InputError that asks for
+    ``kind`` (not a number) or for a finite number ``bound`` (out of range)."""
     try:
         v = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} = {value!r}: expected a positive number") from exc
-    if not math.isfinite(v) or v <= 0.0:
-        raise InputError(f"{name} = {value!r}: expected a finite number > 0")
+        raise InputError(f"{name} = {value!r}: expected {kind}") from exc
+    if not math.isfinite(v) or not ok(v):
+        raise InputError(f"{name} = {value!r}: expected a finite number {bound}")
     return v
+
+
+def positive(value: object, name: str) -> float:
+    """Return ``value`` as a finite float > 0, or raise InputError."""
+    return _finite_number(value, name, "a positive number", "> 0", lambda v: v > 0.0)
 
 
 def non_negative(value: object, name: str) -> float:
     """Return ``value`` as a finite float >= 0, or raise InputError."""
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} = {value!r}: expected a number >= 0") from exc
-    if not math.isfinite(v) or v < 0.0:
-        raise InputError(f"{name} = {value!r}: expected a finite number >= 0")
-    return v
+    return _finite_number(value, name, "a number >= 0", ">= 0", lambda v: v >= 0.0)
 
 
 def band(value: object, name: str, upper_limit_hz: float | None = None) -> tuple[float, float]:
