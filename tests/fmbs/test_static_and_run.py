@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from railride.comfort.ride import ride_metrics
-from railride.fmbs import FmbsVehicle, RailInputs, SolverSettings, simulate_inputs
+from railride.fmbs import FmbsVehicle, RailInputs, RunDiagnostics, SolverSettings, simulate_inputs
 from railride.schemes import GRAVITY
 from railride.ninedof import NineDofModel, frequency_response, parameters_from_vehicle
 from railride.results import SimulationResult
@@ -106,6 +106,26 @@ def test_result_signals_and_metadata(bounce_run):
     assert r.fs_hz == pytest.approx(500.0)
     metrics = ride_metrics(r)
     assert metrics.rms_wk["front"] > 0
+
+
+def test_run_diagnostics_are_the_metadata(bounce_run, vehicle):
+    # The typed diagnostics and the metadata are one record: every entry of to_dict() is in
+    # the metadata with the same value, and the figures agree with the signals.
+    r = bounce_run
+    d = r.diagnostics
+    assert isinstance(d, RunDiagnostics)
+    for key, value in d.to_dict().items():
+        assert r.metadata[key] == value, key
+    assert d.analysis_start_s == 4.0 and d.duration_s == pytest.approx(5.0)
+    assert d.steps == round(9.0 / SolverSettings().step_s)
+    assert d.min_wheel_load_n == pytest.approx(
+        min(float(np.min(r[f"wheel_load_{w}"])) for w in d.static_wheel_loads_n))
+    assert 0 < d.min_wheel_load_n < min(d.static_wheel_loads_n.values())
+    # 2 mm in-phase vertical bounce at 0.8 Hz: no wheel lifts, no lateral excursion
+    assert not d.contact.lost and d.valid and not d.flange_clearance_exceeded
+    assert d.lateral.max_lateral_excursion_m < vehicle.wheelset.flange_clearance
+    assert d.lateral.flange_contact_share == 0.0
+    assert r.window(5.0).diagnostics is d
 
 
 def test_bounce_response_matches_ninedof(bounce_run, vehicle):
