@@ -170,7 +170,7 @@ class ZeroForce:
 
 def summarise(result: SimulationResult, devices: tuple[str, ...], history: bool) -> dict[str, Any]:
     """Comfort figures, PSDs, peak forces and (optionally) decimated time histories."""
-    m = ride_metrics(result)
+    m = ride_metrics(result).to_dict()
     f, psds = acceleration_psds(result)
     sel = f <= PSD_MAX_HZ
     out: dict[str, Any] = {k: {p: m[k][p] for p in POSITIONS} for k in m}
@@ -205,11 +205,6 @@ def floor_map_record(vehicle: Vehicle, result: SimulationResult) -> dict[str, An
     data["rms_m_s2"] = {k: np.round(np.asarray(data["rms_m_s2"][k]), 5).tolist()
                         for k in ("vertical", "lateral")}
     return data
-
-
-LATERAL_KEYS = ("max_lateral_excursion_m", "flange_contact_share", "y_over_q_max",
-                "max_flange_deflection_m", "validity")
-"""Lateral figures of a 3-D run kept per case (:mod:`railride.fmbs.flange`)."""
 
 
 def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
@@ -259,10 +254,16 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
         rec["comfort_map"] = floor_map_record(vehicle, result)
     rec.update(extra)
     rec["wall_time_s"] = time.perf_counter() - t0
-    rec["realtime_factor"] = result.metadata.get("realtime_factor")
-    rec["wheel_loads_n"] = result.metadata.get("wheel_loads_n")
-    rec["min_wheel_load_n"] = result.metadata.get("min_wheel_load_n")
-    rec["lateral"] = {k: result.metadata.get(k) for k in LATERAL_KEYS}
+    d = result.diagnostics
+    lat = d.lateral     # the lateral figures kept per case (:mod:`railride.fmbs.flange`)
+    rec["realtime_factor"] = d.realtime_factor
+    rec["wheel_loads_n"] = dict(d.static_wheel_loads_n)
+    rec["min_wheel_load_n"] = d.min_wheel_load_n
+    rec["lateral"] = {"max_lateral_excursion_m": lat.max_lateral_excursion_m,
+                      "flange_contact_share": lat.flange_contact_share,
+                      "y_over_q_max": lat.y_over_q_max,
+                      "max_flange_deflection_m": lat.max_flange_deflection_m,
+                      "validity": lat.validity.to_dict()}
     return rec
 
 
@@ -307,7 +308,7 @@ def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicl
                                     strict=False))
     except DesignError:
         return None
-    wk = ride_metrics(res)["rms_wk"]
+    wk = ride_metrics(res).rms_wk
     return {p: wk[p] for p in POSITIONS} if all(math.isfinite(v) for v in wk.values()) else None
 
 
