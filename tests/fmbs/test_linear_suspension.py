@@ -70,7 +70,7 @@ def _wk(vehicle, basis, track, speed, suspension, actuators=None):
                        actuators=actuators,
                        settings=SolverSettings(step_s=STEP, suspension_formulation=suspension))
     assert r.metadata["solver"]["suspension_formulation"] == suspension
-    return ride_metrics(r)["rms_wk"], r
+    return ride_metrics(r).rms_wk, r
 
 
 def test_passive_wk_rms_equals_the_connectors(vehicle, basis, track, speed):
