@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -81,7 +82,7 @@ def test_rank_conditions_catch_a_strictly_proper_actuator_weight_fast(plants, hi
     gp = generalised_plant(plants["active-secondary"], 1.0, bad)
     P = gp.P
     nz = ct.ss(P.A, P.B, P.C, np.where(np.arange(P.noutputs)[:, None] >= 3, 0.0, P.D))
-    gp_bad = type(gp)(nz, gp.n_disturbances, gp.n_errors, gp.n_measurements, gp.n_controls)
+    gp_bad = dataclasses.replace(gp, P=nz)
     t0 = time.perf_counter()
     with pytest.raises(DesignError, match="D12 has rank"):
         check_rank_conditions(gp_bad)
@@ -100,9 +101,9 @@ def test_hinf_design_meets_its_gamma_and_the_gamma_rule(design, plants, hinf_wei
     assert design.measurement_names == ("acc_front", "acc_centre", "acc_rear")
     # gamma_opt is a real bound: 0.9 x gamma_opt is not achieved by any verified controller
     gp = generalised_plant(plants["active-secondary"], 1.0, hinf_weights)
-    assert _try(gp, 0.9 * info["gamma_opt"]) is None
+    assert not _try(gp, 0.9 * info["gamma_opt"]).feasible
     ok = _try(gp, 1.1 * info["gamma_opt"])
-    assert ok is not None and ok[4] <= 1.1 * info["gamma_opt"] * (1 + 1e-3)
+    assert ok.feasible and ok.norm <= 1.1 * info["gamma_opt"] * (1 + 1e-3)
 
 
 def test_independent_check_of_the_closed_loop_peak(design, plants, hinf_weights):
@@ -110,7 +111,7 @@ def test_independent_check_of_the_closed_loop_peak(design, plants, hinf_weights)
     # reconstructed from the design record is not possible; instead re-synthesise at the
     # recorded gamma and check the peak on a fine grid of our own.
     gp = generalised_plant(plants["active-secondary"], 1.0, hinf_weights)
-    Ak, Bk, Ck, Dk, _, _ = _try(gp, design.info["gamma"], final=True)
+    Ak, Bk, Ck, Dk = _try(gp, design.info["gamma"], final=True).K
     cl = _closed_loop(gp, Ak, Bk, Ck, Dk)
     f = np.geomspace(1e-3, 200, 6000)
     H = np.moveaxis(cl(2j * np.pi * f), -1, 0)
