@@ -13,7 +13,8 @@ import pytest
 from railride.control import (ActuatorWeight, DesignError, HinfSettings, HinfWeights, NoiseWeight,
                               design_hinf, fit_track_weights, generalised_plant)
 from railride.control.hinf import _closed_loop, _try, check_rank_conditions, with_sf
-from railride.control.weights import Lowpass, acceleration_weight, acceleration_weight_gain
+from railride.control.weights import (MIN_CORNER_RATIO, SEED_NOISE_POLE_HZ, Lowpass,
+                                      acceleration_weight, acceleration_weight_gain)
 from railride.comfort.weighting import weighting
 
 from ctl_helpers import FS, SPEED
@@ -38,10 +39,18 @@ def test_weights_have_the_documented_shapes():
     assert g[3] == pytest.approx(900 * 1e-5, rel=0.01)       # x rho_h^2 at high frequency
     assert wa.ss().D.item() == pytest.approx(900 * 1e-5, rel=1e-9)   # biproper
     wn = NoiseWeight()
-    # seed Eq. 21: 0.01 at 0 Hz, 1e-4 in 0.2-100 Hz, back to 0.01 above 10 kHz
-    np.testing.assert_allclose(wn.gain_at(np.array([1e-6, 5.0, 1e7])), [0.01, 1e-4, 0.01],
+    # seed Eq. 21: 0.01 at 0 Hz, 1e-4 in 0.2-100 Hz; the upper pole at 1 kHz (not the
+    # seed's 10 kHz) stops the rise at 1e-3
+    np.testing.assert_allclose(wn.gain_at(np.array([1e-6, 5.0, 1e7])), [0.01, 1e-4, 1e-3],
                                rtol=0.05)
     assert abs(wn.ss()(2j * math.pi * 5.0)) == pytest.approx(wn.gain_at(5.0), rel=1e-9)
+    assert wn.ss().D.item() == pytest.approx(1e-3, rel=1e-9)       # biproper
+    # against the seed's shape: unchanged in the band, 0.5 % / 10 % lower at 100 / 500 Hz
+    seed = NoiseWeight(pole2_hz=SEED_NOISE_POLE_HZ)
+    ratio = wn.gain_at(np.array([10.0, 100.0, 500.0])) / seed.gain_at(np.array([10.0, 100.0, 500.0]))
+    np.testing.assert_allclose(ratio, [1.0, 0.995, 0.896], atol=2e-3)
+    # the fastest pole of W_n is now 1 kHz
+    assert np.abs(np.linalg.eigvals(wn.ss().A)).max() == pytest.approx(2 * math.pi * 1e3)
 
 
 def test_track_weight_fit_recovers_known_lowpasses():

@@ -38,16 +38,35 @@ imaginary axis (the rank conditions of the synthesis, docs/pitfalls.md). The see
     A track PSD of the FRA/ORE form seen at speed v falls as f^-2 above v / lambda_max and
     as f^-4 above v Oc / 2 pi (4.4 Hz at 120 km/h) in displacement, hence two corners; the
     velocity PSD is flat below 4.4 Hz and falls as f^-2 above, hence one. The first corner
-    is bounded below by ``v / lambda_max`` (the longest wavelength synthesised or measured),
-    so no weight is an integrator. (A one-corner W_wd missed the FRA 5 displacement PSD by
+    is bounded below by ``f_0 = v / lambda_max`` (the longest wavelength synthesised or
+    measured), so no weight is an integrator. The record has no content below ``f_0``, so
+    the fit band starts at ``max(0.3 Hz, 1.25 f_0)`` (:data:`CUT_MARGIN`): with the band
+    fixed at 0.3 Hz, ``lambda_max <= 70 m`` at 120 km/h (``f_0 >= 0.48 Hz``) put the empty
+    region into the fit and its two corners coincided (a repeated pole) with a misfit of
+    0.4-2 decades. The corners are kept at least :data:`MIN_CORNER_RATIO` apart, a fit
+    worse than :data:`MAX_FIT_ERROR` or a band shorter than a decade above ``f_0`` is an
+    ``InputError``. ``highpass=True`` of :func:`fit_track_weights` adds a first-order
+    high-pass at ``f_0`` to W_wd; it is off by default because the cut of a band-limited
+    record is sharp and the first-order shape misfits it (FRA 5, 150 m: 0.075 against
+    0.050 decades rms). (A one-corner W_wd missed the FRA 5 displacement PSD by
     0.53 decades rms, the two-corner one by 0.05; it cut the active-primary centre Wk RMS at
     SF_Hinf = 1 by 12 % and changed the secondary schemes by < 4 %.)
 
-``W_n`` (measurement noise, seed Eq. 21) [m/s^2 per unit]::
+``W_n`` (measurement noise, seed Eq. 21 with its upper pole moved) [m/s^2 per unit]::
 
-    W_n(s) = 0.01 (1 + s / (2 pi 0.2)) (1 + s / (2 pi 100)) / ((1 + s / (2 pi 0.002)) (1 + s / (2 pi 1e4)))
+    W_n(s) = 0.01 (1 + s / (2 pi 0.2)) (1 + s / (2 pi 100)) / ((1 + s / (2 pi 0.002)) (1 + s / (2 pi f_p)))
 
-    0.01 at 0 Hz and above 10 kHz, 1e-4 in the band 0.2-100 Hz.
+    0.01 at 0 Hz, 1e-4 in the band 0.2-100 Hz, rising above 100 Hz. The seed has
+    ``f_p = 10 kHz``; we use ``f_p = 1 kHz``. The highest frequency of interest in the
+    design model is 100 Hz: the car-body and bogie modes of the 9-DOF model (also the FE
+    modes to 30 Hz), the 16 Hz device lag, Wk (whose band ends near 80 Hz) and the W_n zero
+    where the noise rise starts all lie below it; the fastest other pole of the generalised
+    plant is W_act's at 300 Hz. A pole a decade above, at 1 kHz (the controller rate), keeps
+    the +20 dB/decade rise over the whole band a 1 kHz controller acts in (up to its
+    500 Hz Nyquist frequency; |W_n| 0.5 % lower than the seed's at 100 Hz, 10 % at 500 Hz)
+    while the 10 kHz pole was 33 x faster than any other and set the norm of A
+    (6.3e4 1/s against 6.3e3; ``benchmarks/hinf_design.py``). The direct feed-through,
+    which the synthesis needs, becomes 1e-3 instead of 1e-2.
 """
 
 from __future__ import annotations
@@ -70,6 +89,8 @@ FORCE_LEVEL = 4.0e-5
 """Force-weight level anchored to the seed's Fig. 14 force levels [1/N] (module docstring)."""
 ACTUATOR_LEVELS = {"table2": TABLE2_LEVEL, "force": FORCE_LEVEL}
 """Named force-weight levels [1/N]."""
+SEED_NOISE_POLE_HZ = 1.0e4
+"""Upper pole of the seed's Eq. 21 [Hz] (``NoiseWeight(pole2_hz=SEED_NOISE_POLE_HZ)``)."""
 
 
 def _series(systems: list) -> ct.StateSpace:
@@ -102,7 +123,8 @@ class ActuatorWeight:
 
     Attributes
     ----------
-    level : in-band gain w0 [1/N]
+    level : in-band gain w0 [1/N] (the generalised plant applies it per kN, x 1000, as its
+        forces are in kN; :mod:`railride.control.hinf_plant`)
     f_low_hz, f_high_hz : pass band edges [Hz]
     rise_low, rise_high : gain ratios rho_l (first order) and rho_h (per order of the
         second-order rise) [-]
@@ -144,25 +166,33 @@ class ActuatorWeight:
 @dataclass(frozen=True)
 class Lowpass:
     """Low-pass ``gain / (1 + s / (2 pi corner_hz))``, times ``1 / (1 + s / (2 pi
-    corner2_hz))`` if ``corner2_hz`` is given (second order)."""
+    corner2_hz))`` if ``corner2_hz`` is given (second order), times the high-pass
+    ``(s / wh) / (1 + s / wh)``, ``wh = 2 pi highpass_hz``, if ``highpass_hz`` is given."""
 
     gain: float
     corner_hz: float
     corner2_hz: float | None = None
+    highpass_hz: float | None = None
 
     def ss(self) -> ct.StateSpace:
         wc = _TWO_PI * self.corner_hz
-        first = ct.ss([[-wc]], [[wc]], [[self.gain]], [[0.0]])
-        if self.corner2_hz is None:
-            return first
-        w2 = _TWO_PI * self.corner2_hz
-        return ct.series(first, ct.ss([[-w2]], [[w2]], [[1.0]], [[0.0]]))
+        out = ct.ss([[-wc]], [[wc]], [[self.gain]], [[0.0]])
+        if self.corner2_hz is not None:
+            w2 = _TWO_PI * self.corner2_hz
+            out = ct.series(out, ct.ss([[-w2]], [[w2]], [[1.0]], [[0.0]]))
+        if self.highpass_hz is not None:          # s / (s + wh) = 1 - wh / (s + wh)
+            wh = _TWO_PI * self.highpass_hz
+            out = ct.series(ct.ss([[-wh]], [[wh]], [[-1.0]], [[1.0]]), out)
+        return out
 
     def magnitude(self, f_hz: np.ndarray) -> np.ndarray:
         f = np.asarray(f_hz, float)
         m = self.gain / np.sqrt(1.0 + (f / self.corner_hz) ** 2)
         if self.corner2_hz is not None:
             m = m / np.sqrt(1.0 + (f / self.corner2_hz) ** 2)
+        if self.highpass_hz is not None:
+            x = f / self.highpass_hz
+            m = m * x / np.sqrt(1.0 + x ** 2)
         return m
 
 
@@ -187,34 +217,54 @@ class TrackWeights:
                 float(self.velocity.magnitude(f_hz) ** 2))
 
 
-def _fit_lowpass(f: np.ndarray, psd: np.ndarray, corner_min_hz: float,
-                 order: int = 1) -> tuple[Lowpass, float]:
+#: Least ratio of the two W_wd corners [-]: a fit that would merge them (a repeated pole,
+#: nearly defective eigenvectors in the generalised plant) keeps them this far apart.
+MIN_CORNER_RATIO = 2.0
+#: The fit band starts at least this factor above v / lambda_max [-].
+CUT_MARGIN = 1.25
+#: Largest rms log10 misfit of a track weight [decades]; a worse fit is refused.
+MAX_FIT_ERROR = 0.3
+
+
+def _fit_lowpass(f: np.ndarray, psd: np.ndarray, corner_min_hz: float, order: int = 1,
+                 highpass_hz: float | None = None,
+                 what: str = "track-weight fit") -> tuple[Lowpass, float]:
     keep = (psd > 0) & np.isfinite(psd)
     f, lp = f[keep], np.log10(psd[keep])
     if f.size < 4:
-        raise InputError("track-weight fit: fewer than 4 usable PSD values in the fit band")
+        raise InputError(f"{what}: fewer than 4 usable PSD values in the fit band")
+    hp = 1.0 if highpass_hz is None else (f / highpass_hz) ** 2 / (1.0 + (f / highpass_hz) ** 2)
 
     def resid(p: np.ndarray) -> np.ndarray:
-        model = 10.0 ** p[0] / (1.0 + (f / 10.0 ** p[1]) ** 2)
+        model = hp * 10.0 ** p[0] / (1.0 + (f / 10.0 ** p[1]) ** 2)
         if order == 2:
             model = model / (1.0 + (f / 10.0 ** (p[1] + p[2])) ** 2)
         return np.log10(model) - lp
 
-    c0 = max(math.log10(corner_min_hz) + 1e-9, math.log10(math.sqrt(f[0] * f[-1])))
-    p0, lo, hi = [lp[0], c0], [-np.inf, math.log10(corner_min_hz)], [np.inf, 3.0]
-    if order == 2:  # second corner as a decade ratio >= 0 above the first
-        p0, lo, hi = p0 + [0.5], lo + [0.0], hi + [4.0]
+    c_lo, c_hi = math.log10(corner_min_hz), math.log10(f[-1]) + 1.0   # a decade above the band
+    if not c_lo < c_hi:
+        raise InputError(f"{what}: corner bound {corner_min_hz:.4g} Hz is above the fit band "
+                         f"(up to {f[-1]:.4g} Hz); expected a longer wavelength_max_m")
+    c0 = min(max(c_lo + 1e-9, math.log10(math.sqrt(f[0] * f[-1]))), c_hi - 1e-9)
+    p0, lo, hi = [lp[0], c0], [-np.inf, c_lo], [np.inf, c_hi]
+    if order == 2:  # second corner as a decade ratio above the first, kept apart
+        r_lo = math.log10(MIN_CORNER_RATIO)
+        p0, lo, hi = p0 + [0.5], lo + [r_lo], hi + [4.0]
     sol = least_squares(resid, p0, bounds=(lo, hi))
     err = float(np.sqrt(np.mean(sol.fun ** 2)))
+    if not err <= MAX_FIT_ERROR:
+        raise InputError(f"{what}: rms misfit {err:.3g} decades > {MAX_FIT_ERROR:g} (corner "
+                         f"bound {corner_min_hz:.4g} Hz); expected a PSD of the FRA/ORE form "
+                         "over the fit band (a longer wavelength_max_m or a higher fit band)")
     c2 = 10.0 ** (sol.x[1] + sol.x[2]) if order == 2 else None
-    return Lowpass(math.sqrt(10.0 ** sol.x[0]), 10.0 ** sol.x[1], c2), err
+    return Lowpass(math.sqrt(10.0 ** sol.x[0]), 10.0 ** sol.x[1], c2, highpass_hz), err
 
 
 def fit_track_weights(f_hz: np.ndarray, psd_displacement: np.ndarray,
                       psd_velocity: np.ndarray, speed_ms: float,
                       wavelength_max_m: float = 150.0,
                       band_hz: tuple[float, float] = FIT_BAND_HZ,
-                      displacement_order: int = 2) -> TrackWeights:
+                      displacement_order: int = 2, highpass: bool = False) -> TrackWeights:
     """Fit W_wd, W_wv to one-sided wheelset-input PSDs.
 
     Parameters
@@ -222,25 +272,47 @@ def fit_track_weights(f_hz: np.ndarray, psd_displacement: np.ndarray,
     f_hz, psd_displacement, psd_velocity
         Frequencies [Hz] and PSDs [m^2/Hz, (m/s)^2/Hz] (e.g. Welch, averaged over wheels).
     speed_ms
-        Design speed [m/s]; with ``wavelength_max_m`` [m] it bounds the displacement corner
-        below by ``v / lambda_max``.
+        Design speed [m/s]; with ``wavelength_max_m`` [m] it sets ``f_0 = v / lambda_max``,
+        the high-pass corner and the lower bound of the first low-pass corner.
     band_hz
         Fit band [Hz]; points are log-spaced by interpolation.
     displacement_order
         1 or 2 corners for W_wd (the displacement PSD falls as f^-2 and then f^-4 above
         v Oc / 2 pi, so two corners fit it; the velocity PSD needs one).
+    highpass
+        Give both weights the first-order high-pass at ``f_0`` (module docstring).
+
+    Raises
+    ------
+    InputError
+        Bad order, too few PSD values, ``f_0`` above the band, or a misfit above
+        :data:`MAX_FIT_ERROR` (e.g. ``wavelength_max_m`` so short that ``f_0`` falls well
+        inside the band).
     """
-    f = np.asarray(f_hz, float)
-    fl = np.geomspace(band_hz[0], band_hz[1], 60)
-    sd = np.interp(fl, f, np.asarray(psd_displacement, float))
-    sv = np.interp(fl, f, np.asarray(psd_velocity, float))
+    if not (math.isfinite(speed_ms) and speed_ms > 0):
+        raise InputError(f"speed_ms = {speed_ms!r}: expected a positive speed [m/s]")
+    if not (math.isfinite(wavelength_max_m) and wavelength_max_m > 0):
+        raise InputError(f"wavelength_max_m = {wavelength_max_m!r}: expected a positive "
+                         "wavelength [m]")
     fmin = speed_ms / wavelength_max_m
     if displacement_order not in (1, 2):
         raise InputError(f"displacement_order = {displacement_order!r}: expected 1 or 2")
-    wd, ed = _fit_lowpass(fl, sd, fmin, displacement_order)
-    wv, ev = _fit_lowpass(fl, sv, fmin)
-    return TrackWeights(wd, wv, {"band_hz": list(band_hz), "speed_ms": speed_ms,
-                                 "corner_min_hz": fmin, "rms_log10_error_displacement": ed,
+    # the record has no content below f_0: fit from CUT_MARGIN f_0 up (Welch leakage)
+    band = (max(float(band_hz[0]), CUT_MARGIN * fmin), float(band_hz[1]))
+    if not band[0] < band[1] / 10.0:
+        raise InputError(f"wavelength_max_m = {wavelength_max_m:g} m: v / lambda_max = "
+                         f"{fmin:.4g} Hz leaves less than a decade of the fit band "
+                         f"{band_hz[0]:g}-{band_hz[1]:g} Hz; expected a longer wavelength")
+    f = np.asarray(f_hz, float)
+    fl = np.geomspace(band[0], band[1], 60)
+    sd = np.interp(fl, f, np.asarray(psd_displacement, float))
+    sv = np.interp(fl, f, np.asarray(psd_velocity, float))
+    fh = fmin if highpass else None
+    wd, ed = _fit_lowpass(fl, sd, fmin, displacement_order, fh, "W_wd fit")
+    wv, ev = _fit_lowpass(fl, sv, fmin, 1, None, "W_wv fit")
+    return TrackWeights(wd, wv, {"band_hz": list(band), "speed_ms": speed_ms,
+                                 "corner_min_hz": fmin, "highpass_hz": fh,
+                                 "rms_log10_error_displacement": ed,
                                  "rms_log10_error_velocity": ev})
 
 
@@ -259,13 +331,14 @@ def track_weights_from_inputs(displacement: np.ndarray, velocity: np.ndarray, fs
 
 @dataclass(frozen=True)
 class NoiseWeight:
-    """Measurement-noise weight W_n of seed Eq. 21 (corner frequencies in Hz)."""
+    """Measurement-noise weight W_n of seed Eq. 21 (corner frequencies in Hz), its upper pole
+    at 1 kHz instead of 10 kHz (module docstring; ``SEED_NOISE_POLE_HZ`` gives the seed's)."""
 
     gain: float = 0.01
     zero1_hz: float = 0.2
     zero2_hz: float = 100.0
     pole1_hz: float = 0.002
-    pole2_hz: float = 1.0e4
+    pole2_hz: float = 1.0e3
 
     def _parts(self) -> list[ct.TransferFunction]:
         return [ct.tf([1 / (_TWO_PI * self.zero1_hz), 1], [1 / (_TWO_PI * self.pole1_hz), 1]),
