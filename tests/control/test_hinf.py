@@ -12,7 +12,10 @@ import pytest
 
 from railride.control import (ActuatorWeight, DesignError, HinfSettings, HinfWeights, NoiseWeight,
                               design_hinf, fit_track_weights, generalised_plant)
-from railride.control.hinf import _closed_loop, _try, check_rank_conditions, with_sf
+from railride.control.hinf import (FAILED, FEASIBLE, FORCE_UNIT_N, INFEASIBLE,
+                                   Trial, _closed_loop, _try, check_rank_conditions,
+                                   conditioning, controller_in_newtons, synthesize, with_sf)
+from railride.errors import InputError
 from railride.control.weights import (MIN_CORNER_RATIO, SEED_NOISE_POLE_HZ, Lowpass,
                                       acceleration_weight, acceleration_weight_gain)
 from railride.comfort.weighting import weighting
@@ -151,3 +154,175 @@ def test_infeasible_or_bad_settings_are_clear_errors(plants, hinf_weights):
     with pytest.raises(DesignError, match="sb10ad"):
         design_hinf(plants["active-secondary"], 1.0, FS, hinf_weights, HinfSettings(max_calls=2),
                     gamma_guess=1e-6)
+
+
+def _noisy_primary(plants, hinf_weights, **kw):
+    """Active-primary generalised plant with W_n x 0.1 (a problem sb10ad found hard)."""
+    w = dataclasses.replace(hinf_weights, noise=dataclasses.replace(NoiseWeight(), gain=1e-3))
+    return generalised_plant(plants["active-primary"], 1.0, w, **kw)
+
+
+def test_forces_in_kn_keep_every_transfer_and_condition_the_control_blocks(plants,
+                                                                           hinf_weights):
+    gn = generalised_plant(plants["active-secondary"], 1.0, hinf_weights, force_unit_n=1.0)
+    gk = generalised_plant(plants["active-secondary"], 1.0, hinf_weights)
+    assert gk.force_unit_n == FORCE_UNIT_N == 1e3
+    m1 = gn.n_disturbances
+    for f in (0.3, 5.0, 40.0):
+        a, b = gn.P(2j * np.pi * f), gk.P(2j * np.pi * f)
+        scale = np.ones(gn.P.ninputs)
+        scale[m1:] = 1e3                                  # u in kN: columns x 1000
+        np.testing.assert_allclose(b, a * scale, rtol=0, atol=1e-7 * np.abs(b).max())
+    cn, ck = conditioning(gn), conditioning(gk)
+    # D12 = W_act(inf) = 900 w0: 0.0144 per N, 14.4 per kN; B2 D12^+ (the command
+    # direction after sb10ad normalises D12) 1.1e3 -> 12 balanced, 6.9e3 -> 7.7 unbalanced
+    assert cn["norm_D12"] == pytest.approx(900 * 1.6e-5, rel=1e-9)
+    assert ck["norm_D12"] == pytest.approx(900 * 1.6e-2, rel=1e-9)
+    assert cn["norm_B2_D12pinv"] > 50 * ck["norm_B2_D12pinv"]
+    assert ck["norm_B2_D12pinv"] < 20
+    un = [conditioning(generalised_plant(plants["active-secondary"], 1.0, hinf_weights,
+                                         force_unit_n=u, balance=False))["norm_B2_D12pinv"]
+          for u in (1.0, 1e3)]
+    assert un[0] > 500 * un[1]
+    # the seed's 10 kHz W_n pole set the norm of the balanced A: 6.3e4 against 6.3e3
+    seed_w = dataclasses.replace(hinf_weights, noise=NoiseWeight(pole2_hz=SEED_NOISE_POLE_HZ))
+    seed_a = conditioning(generalised_plant(plants["active-secondary"], 1.0, seed_w))["norm_A"]
+    assert seed_a == pytest.approx(2 * math.pi * 1e4, rel=0.01)
+    assert ck["norm_A"] < 0.2 * seed_a
+    # a controller designed in kN acts on N as 1000 x (Ck, Dk): the same closed loop
+    Ak, Bk, Ck, Dk = _try(gk, 0.12).K
+    Cn, Dn = controller_in_newtons(gk, Ck, Dk)
+    np.testing.assert_allclose(Cn, 1e3 * Ck)
+    loop_k, loop_n = _closed_loop(gk, Ak, Bk, Ck, Dk), _closed_loop(gn, Ak, Bk, Cn, Dn)
+    for f in (0.5, 8.0):
+        np.testing.assert_allclose(loop_n(2j * np.pi * f), loop_k(2j * np.pi * f),
+                                   rtol=0, atol=1e-7)
+
+
+def test_design_returns_a_controller_on_newtons(design, plants, hinf_weights):
+    # The returned (sampled) controller, closed with the generalised plant in N at a few
+    # frequencies (ZOH is near exact at <= 10 Hz of a 1 kHz controller), meets the
+    # design's gamma; the same controller read as if in kN (1/1000) does not.
+    assert design.info["force_unit_n"] == 1e3
+    gn = generalised_plant(plants["active-secondary"], 1.0, hinf_weights, force_unit_n=1.0)
+    m1, p1 = gn.n_disturbances, gn.n_errors
+
+    def peak(scale: float) -> float:
+        out = 0.0
+        for f in np.geomspace(0.5, 10.0, 25):
+            z = np.exp(2j * np.pi * f * design.dt_s)
+            K = scale * (design.C @ np.linalg.solve(z * np.eye(design.A.shape[0]) - design.A,
+                                                    design.By) + design.Dy)
+            P = gn.P(2j * np.pi * f)
+            T = P[:p1, :m1] + P[:p1, m1:] @ K @ np.linalg.solve(
+                np.eye(K.shape[1]) - P[p1:, m1:] @ K, P[p1:, :m1])
+            out = max(out, np.linalg.svd(T, compute_uv=False)[0])
+        return out
+
+    assert peak(1.0) <= 1.05 * design.info["gamma"]
+    assert peak(1e-3) > 2 * design.info["gamma"]
+
+
+def test_balancing_turns_sb10ad_failures_at_feasible_gammas_into_controllers(plants,
+                                                                             hinf_weights):
+    # W_n x 0.1: unbalanced, sb10ad fails (info 12) even at gamma = 1, about 8 x the
+    # optimum; balanced it gives a verified controller there and at 0.3, and at 0.1 a
+    # stable loop whose norm misses gamma: an infeasible gamma, not a failure
+    raw = _noisy_primary(plants, hinf_weights, balance=False)
+    bal = _noisy_primary(plants, hinf_weights)
+    t_raw = _try(raw, 1.0)
+    assert t_raw.status == FAILED and "info 12" in t_raw.reason
+    assert _try(bal, 1.0).feasible and _try(bal, 0.3).feasible
+    t_low = _try(bal, 0.1)
+    assert t_low.status == INFEASIBLE and t_low.norm > 0.1
+    # same transfer: balancing only changes the state basis
+    f = 2j * np.pi * 3.0
+    np.testing.assert_allclose(bal.P(f), raw.P(f), rtol=0, atol=1e-7 * np.abs(raw.P(f)).max())
+
+
+def _fake_trials(monkeypatch, g_opt: float, fails_fresh: tuple[float, float],
+                 fails_always: tuple[float, float] = (0.0, 0.0), final_misses: int = 0):
+    """Replace sb10ad trials: feasible iff gamma >= g_opt, except a first call in
+    ``fails_fresh`` (rescued by a retry) and any call in ``fails_always``; below g_opt sb10ad
+    fails (info 12, as it does on the real plant); the first ``final_misses`` grid-checked
+    calls miss gamma."""
+    from railride.control import hinf_search
+
+    state = {"prev_failed": None, "final": 0}
+    K = tuple(np.zeros((1, 1)) for _ in range(4))
+
+    def fake(gp, g, final=False):
+        retry = state["prev_failed"] is not None and g > state["prev_failed"]
+        state["prev_failed"] = None
+        if final and state["final"] < final_misses:
+            state["final"] += 1
+            state["prev_failed"] = g
+            return Trial(g, INFEASIBLE, "grid peak > gamma", norm=g, peak=2 * g)
+        if g < g_opt or fails_always[0] <= g < fails_always[1] or (
+                fails_fresh[0] <= g < fails_fresh[1] and not retry):
+            state["prev_failed"] = g
+            return Trial(g, FAILED, "sb10ad info 12")
+        return Trial(g, FEASIBLE, "", K, 0.9 * g, 0.9 * g)
+
+    monkeypatch.setattr(hinf_search, "_try", fake)
+
+
+def test_bisection_does_not_take_sb10ad_failures_for_infeasibility(monkeypatch, plants,
+                                                                   hinf_weights):
+    gp = generalised_plant(plants["active-secondary"], 1.0, hinf_weights)
+    # every fresh gamma in [0.13, 0.6) fails once; the guess lies there. Taking a failure
+    # for infeasibility (the old rule) ends the bisection at 0.60, 4.6 x the optimum.
+    _fake_trials(monkeypatch, 0.13, (0.13, 0.6), final_misses=1)
+    syn = synthesize(gp, HinfSettings(), gamma_guess=0.3)
+    assert 0.13 <= syn.gamma_opt <= 0.13 * 1.05 * 1.01
+    assert syn.failures >= 3 and syn.lower_verified is False
+    # the final controller missed gamma once: above a feasible gamma that is a failure,
+    # retried 1 % higher, not "infeasible"
+    assert syn.gamma == pytest.approx(1.5 * syn.gamma_opt * 1.01, rel=1e-12)
+    assert any(s == FAILED and "above feasible" in r for _, s, r in syn.trials)
+    assert syn.calls == len(syn.trials)
+    # persistent failures below 0.2: the result stays a verified gamma, its lower bound is
+    # marked provisional
+    _fake_trials(monkeypatch, 0.13, (0.0, 0.0), fails_always=(0.13, 0.2))
+    syn = synthesize(gp, HinfSettings(), gamma_guess=0.3)
+    assert 0.2 <= syn.gamma_opt <= 0.2 * 1.05 * 1.01 and not syn.lower_verified
+
+
+def test_track_weight_fit_survives_short_wavelength_bands(vehicle):
+    # lambda_max = 50 m at 120 km/h: v / lambda_max = 0.67 Hz lies inside the 0.3-30 Hz
+    # band and the record is empty below it; a fit from 0.3 Hz merged the two corners
+    # (ratio 1.0000, misfit ~1 decade). Now the band starts at 1.25 v / lambda_max.
+    from railride.control import track_weights_from_inputs
+    from railride.track import Irregularity, wheel_inputs
+
+    t = np.arange(int(23 * FS) + 1) / FS
+    irr = Irregularity.from_spectrum("fra5", length_m=SPEED * t[-1] + 90.0, seed_or_rng=7,
+                                     wavelength_max_m=50.0)
+    wi = wheel_inputs(irr, SPEED, t, vehicle.axle_x)
+    tw = track_weights_from_inputs(wi.displacement, wi.velocity, FS, SPEED,
+                                   wavelength_max_m=50.0)
+    d = tw.displacement
+    assert tw.fit["band_hz"][0] == pytest.approx(1.25 * SPEED / 50.0)
+    assert d.corner2_hz / d.corner_hz >= MIN_CORNER_RATIO
+    assert d.corner2_hz == pytest.approx(SPEED * 0.8245 / (2 * math.pi), rel=0.25)
+    assert tw.fit["rms_log10_error_displacement"] < 0.2
+    assert tw.velocity.corner_hz == pytest.approx(SPEED * 0.8245 / (2 * math.pi), rel=0.25)
+
+
+def test_degenerate_track_weight_fits_are_separated_or_refused():
+    f = np.linspace(0.01, 100, 20000)
+    wv = Lowpass(0.03, 4.0).magnitude(f) ** 2
+    # coincident corners in the data: kept MIN_CORNER_RATIO apart, still a close fit
+    tw = fit_track_weights(f, Lowpass(0.02, 2.0, 2.0).magnitude(f) ** 2, wv, SPEED)
+    assert tw.displacement.corner2_hz / tw.displacement.corner_hz == pytest.approx(
+        MIN_CORNER_RATIO, rel=1e-6)
+    assert tw.fit["rms_log10_error_displacement"] < 0.1
+    with pytest.raises(InputError, match="wavelength_max_m = 10 m"):
+        fit_track_weights(f, Lowpass(0.02, 2.0, 4.0).magnitude(f) ** 2, wv, SPEED,
+                          wavelength_max_m=10.0)
+    with pytest.raises(InputError, match="misfit"):        # rising PSD: not a track input
+        fit_track_weights(f, 1e-6 * f ** 2, wv, SPEED)
+    # optional high-pass at v / lambda_max: its state space and magnitude agree, no gain at 0
+    hp = Lowpass(0.02, 0.5, 4.0, highpass_hz=0.2)
+    assert abs(hp.ss()(2j * math.pi * 1.3)) == pytest.approx(hp.magnitude(1.3), rel=1e-12)
+    assert abs(hp.ss()(0.0)) < 1e-12

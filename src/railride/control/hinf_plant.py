@@ -62,7 +62,8 @@ def _force_scaled(m, n_track: int, unit_n: float):
 
 
 def generalised_plant(plant: ControlPlant, sf: float, weights: HinfWeights,
-                      force_unit_n: float = FORCE_UNIT_N) -> GeneralisedPlant:
+                      force_unit_n: float = FORCE_UNIT_N,
+                      balance: bool = True) -> GeneralisedPlant:
     """Assemble Fig. 8 for ``plant`` at scaling factor ``sf`` (see module docstring).
 
     Parameters
@@ -72,10 +73,13 @@ def generalised_plant(plant: ControlPlant, sf: float, weights: HinfWeights,
     force_unit_n
         Unit of the commands and device forces inside P [N]. The default, kN, brings the
         command columns and W_act (level then per kN, 1000 x the 1/N value) near unity:
-        with N, the direct feed-through D12 is ~1e-2 and ``B2 D12^+`` (the command
-        direction sb10ad works with after normalising D12) ~7e3, with kN ~1e1 and ~7
-        (``tests/control/test_hinf.py``, ``benchmarks/hinf_design.py``). The transfer
+        with N, the direct feed-through D12 is 0.0144 and ``B2 D12^+`` (the command
+        direction sb10ad works with after normalising D12) 1.1e3 (6.9e3 unbalanced), with
+        kN 14.4 and 12 (7.7) (active secondary, ``tests/control/test_hinf.py``,
+        ``benchmarks/hinf_design.py``). The transfer
         from disturbances to errors and measurements is unchanged, and so is every gamma.
+    balance
+        Balance the realisation (:func:`balanced`); ``False`` only to study the numerics.
 
     SF only scales the rows of e1-e3; :func:`with_sf` rescales an assembled plant."""
     if not (math.isfinite(force_unit_n) and force_unit_n > 0):
@@ -104,7 +108,7 @@ def generalised_plant(plant: ControlPlant, sf: float, weights: HinfWeights,
             + [f"n_{a}" for a in acc])
     errs = [f"e_{a}" for a in acc] + [f"e_{c}" for c in cmds]
     P = ct.interconnect(blocks, inplist=dist + cmds, outlist=errs + [f"y_{a}" for a in acc])
-    return GeneralisedPlant(balanced(P), len(dist), len(errs), len(acc), len(cmds),
+    return GeneralisedPlant(balanced(P) if balance else P, len(dist), len(errs), len(acc), len(cmds),
                             float(force_unit_n))
 
 

@@ -64,9 +64,10 @@ imaginary axis (the rank conditions of the synthesis, docs/pitfalls.md). The see
     plant is W_act's at 300 Hz. A pole a decade above, at 1 kHz (the controller rate), keeps
     the +20 dB/decade rise over the whole band a 1 kHz controller acts in (up to its
     500 Hz Nyquist frequency; |W_n| 0.5 % lower than the seed's at 100 Hz, 10 % at 500 Hz)
-    while the 10 kHz pole was 33 x faster than any other and set the norm of A
-    (6.3e4 1/s against 6.3e3; ``benchmarks/hinf_design.py``). The direct feed-through,
-    which the synthesis needs, becomes 1e-3 instead of 1e-2.
+    while the 10 kHz pole was 33 x faster than any other and set the norm of the
+    balanced A (6.3e4 1/s against 6.3e3, condition number 1e7 against 1e6;
+    ``tests/control/test_hinf.py``). The direct feed-through, which the synthesis needs,
+    becomes 1e-3 instead of 1e-2.
 """
 
 from __future__ import annotations
