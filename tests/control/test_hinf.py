@@ -225,13 +225,14 @@ def test_design_returns_a_controller_on_newtons(design, plants, hinf_weights):
 
 def test_balancing_turns_sb10ad_failures_at_feasible_gammas_into_controllers(plants,
                                                                              hinf_weights):
-    # W_n x 0.1: unbalanced, sb10ad fails (info 12) even at gamma = 1, about 8 x the
+    # W_n x 0.1: unbalanced, sb10ad fails (info 12) at gamma = 0.3 and 1, 2-8 x the
     # optimum; balanced it gives a verified controller there and at 0.3, and at 0.1 a
     # stable loop whose norm misses gamma: an infeasible gamma, not a failure
     raw = _noisy_primary(plants, hinf_weights, balance=False)
     bal = _noisy_primary(plants, hinf_weights)
     t_raw = _try(raw, 1.0)
     assert t_raw.status == FAILED and "info 12" in t_raw.reason
+    assert _try(raw, 0.3).status == FAILED
     assert _try(bal, 1.0).feasible and _try(bal, 0.3).feasible
     t_low = _try(bal, 0.1)
     assert t_low.status == INFEASIBLE and t_low.norm > 0.1

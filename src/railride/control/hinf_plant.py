@@ -132,9 +132,9 @@ def balanced(P: ct.StateSpace) -> ct.StateSpace:
     Same transfer matrix, inputs and outputs; only the state basis changes, so a controller
     designed on it is the same system. The 9-DOF model, the weights and the device lag
     span 1e-3 to 1e5 in A and C; unbalanced, ``sb10ad`` failed (info 12, "a stabilizing
-    controller cannot be found", or a controller whose loop was unstable) at most gammas of
-    the active-primary design with W_n x 0.1, and balanced found verified controllers at
-    every gamma from 0.2 up (``tests/control/test_hinf.py``)."""
+    controller cannot be found") at gamma 0.3 and 1 of the active-primary design with
+    W_n x 0.1 (optimum 0.13), balanced it gave verified controllers at both
+    (``tests/control/test_hinf.py``)."""
     from slycot import tb01id
 
     A, B, C = (np.array(M, dtype=float, order="F") for M in (P.A, P.B, P.C))
