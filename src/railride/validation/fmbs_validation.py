@@ -44,7 +44,7 @@ from .agreement import compare_spectra
 from .model_match import add_matched, model_differences
 from .sweep import CaseStore, run_cases
 
-VALIDATION_TAG = "fmbs-validation-v4"
+VALIDATION_TAG = "fmbs-validation-v5"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
