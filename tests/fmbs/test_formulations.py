@@ -18,24 +18,11 @@ from railride.control import ControlPlant, Controller, design_lqg
 from railride.errors import InputError
 from railride.fmbs import ActuatorInput, FmbsVehicle, SolverSettings, simulate_track
 from railride.fmbs.eigen import eigenmodes_3d
-from railride.track import Irregularity
 
 pytest.importorskip("railride.carbody_fe.basis")
 
 FORMULATIONS = ("ffrf", "constant-mass")
 STEP = 2e-3
-
-
-@pytest.fixture(scope="module")
-def basis(vehicle):
-    from railride.carbody_fe import modal_basis
-
-    return modal_basis(vehicle)
-
-
-@pytest.fixture(scope="module")
-def track():
-    return Irregularity.from_spectrum("fra5", length_m=200.0, seed_or_rng=3)
 
 
 def _wk(vehicle, basis, track, speed, formulation, actuators=None):

@@ -19,23 +19,10 @@ from railride.control import ControlPlant, Controller, design_lqg
 from railride.errors import InputError
 from railride.fmbs import ActuatorInput, FmbsVehicle, SolverSettings, simulate_track
 from railride.fmbs.linear_suspension import system_tangent
-from railride.track import Irregularity
 
 pytest.importorskip("railride.carbody_fe.basis")
 
 STEP = 2e-3
-
-
-@pytest.fixture(scope="module")
-def basis(vehicle):
-    from railride.carbody_fe import modal_basis
-
-    return modal_basis(vehicle)
-
-
-@pytest.fixture(scope="module")
-def track():
-    return Irregularity.from_spectrum("fra5", length_m=200.0, seed_or_rng=3)
 
 
 def test_linear_element_reproduces_forces_and_tangent_at_the_static_state(vehicle, basis,

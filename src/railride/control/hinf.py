@@ -1,14 +1,6 @@
 """H-infinity controller of the seed's Section 3.2 (Eqs. 18-21, Fig. 8) for a scheme.
 
-Generalised plant (Fig. 8, :mod:`railride.control.hinf_plant`), inputs then outputs::
-
-    d1-d4   wheelset velocity disturbances   -> W_wv -> dz_w1..4
-    d5-d8   wheelset displacement disturbances -> W_wd -> z_w1..4
-    d9-d11  accelerometer noise              -> W_n  -> added to the 3 measurements
-    u       device commands (2 or 4)         -> device lag -> 9-DOF plant
-    e1-e3   SF * Wk * (acc_front, acc_centre, acc_rear)
-    e4-     W_act * u
-    y       acc_front, acc_centre, acc_rear + noise
+Generalised plant of Fig. 8 (its inputs and outputs: :mod:`railride.control.hinf_plant`).
 
 The plant is the scheme's design model (the secondary stage without bogie pitch, which has
 no effect on any of its outputs) with the device lag

@@ -108,12 +108,10 @@ class ValidationConfig:
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
-        if self.carbody_formulation not in ("constant-mass", "ffrf"):
-            raise InputError(f"car-body formulation {self.carbody_formulation!r}: expected "
-                             "constant-mass or ffrf")
-        if self.suspension_formulation not in SUSPENSION_FORMULATIONS:
-            raise InputError(f"suspension formulation {self.suspension_formulation!r}: "
-                             f"expected {' or '.join(SUSPENSION_FORMULATIONS)}")
+        from ..fmbs import SolverSettings   # checks step and formulations
+
+        SolverSettings(step_s=self.fmbs_step_s, carbody_formulation=self.carbody_formulation,
+                       suspension_formulation=self.suspension_formulation)
         if self.design_model not in DESIGN_MODELS:
             raise InputError(f"design model {self.design_model!r}: expected "
                              f"{', '.join(DESIGN_MODELS)}")
