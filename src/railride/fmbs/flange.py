@@ -122,26 +122,27 @@ class StopFollower:
     def __init__(self, mbs, connectors: list[int], lateral_index: np.ndarray,
                  roll_index: np.ndarray, wheel_radius: float, margin_m: float) -> None:
         self.mbs, self.connectors = mbs, connectors
-        self.lateral_index, self.roll_index = lateral_index, roll_index
+        # plain Python numbers: for four wheelsets scalar arithmetic costs less than the
+        # per-call overhead of a dozen small numpy operations
+        self.lateral_index = [int(i) for i in lateral_index]
+        self.roll_index = [int(i) for i in roll_index]
         self.r0, self.margin = float(wheel_radius), float(margin_m)
-        self.upper = np.array([mbs.GetObjectParameter(o, "limitStopsUpper")
-                               for o in connectors], dtype=float)
-        self.lower = np.array([mbs.GetObjectParameter(o, "limitStopsLower")
-                               for o in connectors], dtype=float)
+        self.upper = [float(mbs.GetObjectParameter(o, "limitStopsUpper")) for o in connectors]
+        self.lower = [float(mbs.GetObjectParameter(o, "limitStopsLower")) for o in connectors]
         self.updates = 0
 
     def __call__(self, q: np.ndarray, upper: np.ndarray, lower: np.ndarray) -> None:
         """Stops for this step (``upper``, ``lower``, shape (4,)) with the state ``q``."""
-        yc = q[self.lateral_index] + self.r0 * q[self.roll_index]
-        far = ((np.minimum(self.upper, upper) - yc > self.margin)
-               & (yc - np.maximum(self.lower, lower) > self.margin))
-        if far.all():
-            return
-        set_par = self.mbs.SetObjectParameter
-        for k in np.flatnonzero(~far):
-            set_par(self.connectors[k], "limitStopsUpper", float(upper[k]))
-            set_par(self.connectors[k], "limitStopsLower", float(lower[k]))
-            self.upper[k], self.lower[k] = upper[k], lower[k]
+        r0, m = self.r0, self.margin
+        up_now, low_now = upper.tolist(), lower.tolist()
+        for k, (i_lat, i_roll) in enumerate(zip(self.lateral_index, self.roll_index)):
+            yc = float(q[i_lat]) + r0 * float(q[i_roll])
+            up, low = up_now[k], low_now[k]
+            if (min(self.upper[k], up) - yc > m) and (yc - max(self.lower[k], low) > m):
+                continue
+            self.mbs.SetObjectParameter(self.connectors[k], "limitStopsUpper", up)
+            self.mbs.SetObjectParameter(self.connectors[k], "limitStopsLower", low)
+            self.upper[k], self.lower[k] = up, low
             self.updates += 1
 
 
