@@ -17,7 +17,7 @@ import pytest
 from railride.comfort.ride import ride_metrics
 from railride.control import ControlPlant, Controller, design_lqg
 from railride.errors import InputError
-from railride.fmbs import ActuatorInput, FmbsVehicle, SolverSettings, simulate_track
+from railride.fmbs import ActuatorInput, FmbsVehicle, RailInputs, SolverSettings, simulate_track
 from railride.fmbs.linear_suspension import system_tangent
 
 pytest.importorskip("railride.carbody_fe.basis")
@@ -87,3 +87,27 @@ def test_semi_active_valve_dampers_stay_connectors(vehicle, basis, track, speed)
 def test_unknown_suspension_formulation_is_refused():
     with pytest.raises(InputError, match="suspension formulation"):
         SolverSettings(suspension_formulation="modal")
+
+
+@pytest.mark.slow
+def test_rods_kept_as_connectors_is_what_keeps_the_bound(vehicle, basis, track, speed):
+    # the traction rods and links are the geometrically nonlinear part of the suspension
+    # (length change s^2 / 2L on a stroke s): linearised too, the run moves further from
+    # the connectors' than with them kept, and beyond the 0.5 % bound
+    from railride.fmbs.run import RAMP_FRACTION
+    from railride.track import wheel_inputs
+
+    lead, duration = 1.0, 2.0
+    t = np.arange(int(round((lead + duration) / STEP)) + 1) * STEP
+    wi = wheel_inputs(track, speed, t, vehicle.axle_x)
+    ref, _ = _wk(vehicle, basis, track, speed, "connectors")
+    dev = {}
+    for keep_rods in (True, False):
+        fm = FmbsVehicle(vehicle, speed, flexible=basis, settings=SolverSettings(
+            step_s=STEP, suspension_formulation="linear"))
+        rails = RailInputs.from_wheel_inputs(wi, fm.model, STEP).with_ramp(RAMP_FRACTION * lead)
+        fm.static_equilibrium(rails)
+        fm.linearise_suspension(keep_rods=keep_rods)
+        w = ride_metrics(fm.run(rails, lead)).rms_wk
+        dev[keep_rods] = max(abs(w[p] / ref[p] - 1.0) for p in ("front", "centre", "rear"))
+    assert dev[True] < 5e-3 < dev[False]

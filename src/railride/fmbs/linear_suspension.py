@@ -17,7 +17,7 @@ and the difference taken, so bodies, car-body modes, contact and flange stay out
 
 The connectors then stay in the system, switched off (``activeConnector = False``): their
 sensors still give strokes and relative velocities (kinematics of their markers). One
-``ObjectGenericODE2`` (sparse, constant coefficients) replaces some fifty connector
+``ObjectGenericODE2`` (sparse, constant coefficients) replaces some forty connector
 evaluations per right-hand side. Elements a controller changes during the run (the
 controlled stage's dampers, whose force or damping coefficient it sets) stay connectors.
 What stays nonlinear: the wheel-rail contact (lift-off, moving rail inputs), the flange
@@ -27,10 +27,11 @@ Rods stay connectors. A traction rod (axle-box to bogie) or traction link (bogie
 body) is a stiff spring along a short lever: when its ends move across it by the suspension
 stroke ``s``, its length changes by ``s^2 / (2 L)`` to second order, and with the rod's
 stiffness that is a force of the order of a hundred newtons on a few-millimetre stroke -
-not small against what it transmits. Linearised with the rest, they moved the Wk RMS of a
-four-channel run by about 1 % (front) against the connectors; kept as connectors, the
-rest linearised stays within the 0.5 % bound (``tests/fmbs/test_linear_suspension.py``,
-``benchmarks/fmbs.py`` reports the deviation of every run).
+not small against what it transmits. Linearised with the rest (``keep_rods=False``) they
+take a four-channel run's Wk RMS further from the connectors' than all the other elements
+together; kept as connectors, the rest linearised stays within the 0.5 % bound on passive
+runs (``tests/fmbs/test_linear_suspension.py`` shows both; ``benchmarks/fmbs.py`` reports
+the deviation of every run).
 """
 
 from __future__ import annotations
@@ -127,8 +128,8 @@ def _container(a: np.ndarray) -> tuple[exu.MatrixContainer, int]:
     return mc, int(csr.nnz)
 
 
-def linearise_suspension(mbs, elements: dict[str, int], keep: tuple[str, ...] = ()
-                         ) -> LinearSuspension:
+def linearise_suspension(mbs, elements: dict[str, int], keep: tuple[str, ...] = (),
+                         keep_rods: bool = True) -> LinearSuspension:
     """Replace the suspension connectors ``elements`` (name -> object) but ``keep`` and the
     rods (:data:`ROD_ELEMENTS`) by one linear element about the system's current state (the
     static equilibrium).
@@ -137,8 +138,9 @@ def linearise_suspension(mbs, elements: dict[str, int], keep: tuple[str, ...] = 
     after ``SolveStatic(updateInitialValues=True)``); it is assembled again here and left
     in that state.
     """
-    keep = tuple(keep) + tuple(n for n in elements
-                               if n.startswith(ROD_ELEMENTS) and n not in keep)
+    if keep_rods:
+        keep = tuple(keep) + tuple(n for n in elements
+                                   if n.startswith(ROD_ELEMENTS) and n not in keep)
     replaced = tuple(n for n in elements if n not in keep)
     f_on, k_on, d_on = system_tangent(mbs)
     for name in replaced:

@@ -154,14 +154,14 @@ class FmbsVehicle:
             out[tag] = float(fr[1] - fl)     # axle frame: y_axle = -z_track
         return out
 
-    def linearise_suspension(self) -> LinearSuspension:
+    def linearise_suspension(self, keep_rods: bool = True) -> LinearSuspension:
         """Replace the suspension (and the flexible car body's bolster mounts) by one linear
         element about the current (static) state (:mod:`railride.fmbs.linear_suspension`);
-        the dampers a controller drives stay connectors."""
+        the dampers a controller drives and (``keep_rods``) the rods stay connectors."""
         keep = () if self.actuators is None else tuple(
             name for pair in device_dampers(self.actuators.scheme).values() for name in pair)
         elements = {**self.model.elements, **self.carbody.linear_connectors}
-        self.linear_suspension = linearise_suspension(self.mbs, elements, keep)
+        self.linear_suspension = linearise_suspension(self.mbs, elements, keep, keep_rods)
         return self.linear_suspension
 
     def static_displacement(self) -> float:
