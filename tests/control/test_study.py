@@ -11,7 +11,7 @@ import pytest
 from railride.cli import study_cmd
 from railride.errors import InputError
 from railride.track import Irregularity
-from railride.validation.ninedof_study import StudyConfig, issue_json, run_study
+from railride.validation.ninedof_study import StudyConfig, summary_json, run_study
 
 FS = 500.0
 
@@ -60,7 +60,7 @@ def test_study_files_json_and_resume(small, vehicle):
                  "hinf_weights.png"):
         assert (out / name).stat().st_size > 0, name
     assert len(list((out / "cases").glob("*.json"))) == 16 + 8 + 1
-    j = issue_json(res)
+    j = summary_json(res)
     assert set(j) >= {"passive", "cases", "response_time"}
     assert set(j["passive"]) == {"rms_wk", "rms_band"}
     assert set(j["passive"]["rms_wk"]) == {"front", "centre"}

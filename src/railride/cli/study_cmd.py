@@ -69,7 +69,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study; print the main figures and the files written; exit status."""
     from ..control import ActuatorWeight, HinfSettings
-    from ..validation.ninedof_study import StudyConfig, default_jobs, issue_json, run_study
+    from ..validation.ninedof_study import StudyConfig, default_jobs, summary_json, run_study
 
     vehicle = load_vehicle(args.vehicle)
     speed_ms(args)
@@ -101,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
                        progress=not args.no_progress)
     _print_summary(result)
     if args.json:
-        write_json_atomic(args.json, issue_json(result))
+        write_json_atomic(args.json, summary_json(result))
         print(f"wrote {args.json}")
     print(f"wrote figures, cases.csv, response_time.csv and summary.md to {out}/")
     return 0

@@ -185,7 +185,7 @@ def summary_markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def issue_json(result: dict[str, Any]) -> dict[str, Any]:
+def summary_json(result: dict[str, Any]) -> dict[str, Any]:
     """The ``--json`` summary: ``passive``, ``cases``, ``response_time``.
 
     ``rms_wk`` / ``rms_band`` are ``{front, centre}`` in m/s^2, ``peak_force_n`` in N,

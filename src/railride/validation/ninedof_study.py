@@ -48,7 +48,7 @@ from ..schemes import LEAD_IN_S, stage_of
 from ..track import Irregularity, wheel_inputs
 from ..vehicle import Vehicle
 from . import _study_work as work
-from ._study_report import issue_json  # noqa: F401 (the --json summary, imported from here)
+from ._study_report import summary_json  # noqa: F401 (the --json summary, imported from here)
 from .sweep import CaseStore
 
 STUDY_TAG = "railride-ninedof-study-v1"
