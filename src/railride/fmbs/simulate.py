@@ -17,13 +17,14 @@ positive again. Releases are counted and reported in ``metadata["contact"]`` and
 ``UserWarning`` is issued; the connectors therefore never pull for more than one step.
 
 Flange contact and lateral figures: :mod:`railride.fmbs.flange` (its stops follow the rails'
-lateral inputs once per step); the metadata carry ``max_lateral_excursion_m``,
+lateral inputs where a wheelset is near a flange); the metadata carry ``max_lateral_excursion_m``,
 ``flange_contact_share``, ``y_over_q_max`` and a ``validity`` verdict.
 
 Run diagnostics (contact, lateral figures, timing, solver statistics) are one
 :class:`~railride.fmbs.diagnostics.RunDiagnostics`, carried by the result as
 ``result.diagnostics`` and merged into its metadata.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -48,6 +49,7 @@ from .inputs import ContactMonitor, RailInputs
 from .linear_suspension import LinearSuspension, linearise_suspension
 from .sensors import SensorSet, add_sensors, collect_signals, device_dampers, floor_points
 from .settings import SolverSettings, quiet_exudyn
+
 
 class FmbsVehicle:
     """The 3-D vehicle in one Exudyn system (built once, run once).
