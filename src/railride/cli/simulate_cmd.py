@@ -232,7 +232,8 @@ def _run(args: argparse.Namespace) -> int:
                "seed": None if args.track_file else args.seed, **track_metadata(args),
                "carbody": {k: val for k, val in m["carbody"].items() if k != "modes"},
                "contact_model": m["contact_model"],
-               "solver": {**m["solver"], **d.timing()},
+               "solver": {**m["solver"], **d.timing(),
+                          "linear_suspension": m.get("linear_suspension")},
                "versions": m["versions"]}
         out.update({"lead_in_s": lead_in, "scheme": args.scheme,
                     "floor_sensors": d.floor_sensors,
