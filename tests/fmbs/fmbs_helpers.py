@@ -102,3 +102,14 @@ def centreline_vehicle(vehicle):
     cb = vehicle.carbody
     items = tuple(dataclasses.replace(e, y=0.0) for e in cb.equipment)
     return dataclasses.replace(vehicle, carbody=dataclasses.replace(cb, equipment=items))
+
+
+def short_run_wk(vehicle, flexible, track, speed_ms, settings, actuators=None):
+    """A 2 s run after a 1 s lead-in (the formulation comparisons): (Wk RMS by position,
+    result)."""
+    from railride.comfort.ride import ride_metrics
+    from railride.fmbs import simulate_track
+
+    r = simulate_track(vehicle, track, speed_ms, duration_s=2.0, lead_in_s=1.0,
+                       flexible=flexible, actuators=actuators, settings=settings)
+    return ride_metrics(r).rms_wk, r

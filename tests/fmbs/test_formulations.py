@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fmbs_helpers import short_run_wk
 
-from railride.comfort.ride import ride_metrics
 from railride.control import ControlPlant, Controller, design_lqg
 from railride.errors import InputError
-from railride.fmbs import ActuatorInput, FmbsVehicle, SolverSettings, simulate_track
+from railride.fmbs import ActuatorInput, FmbsVehicle, SolverSettings
 from railride.fmbs.eigen import eigenmodes_3d
 
 pytest.importorskip("railride.carbody_fe.basis")
@@ -26,11 +26,10 @@ STEP = 2e-3
 
 
 def _wk(vehicle, basis, track, speed, formulation, actuators=None):
-    r = simulate_track(vehicle, track, speed, duration_s=2.0, lead_in_s=1.0, flexible=basis,
-                       actuators=actuators,
-                       settings=SolverSettings(step_s=STEP, carbody_formulation=formulation))
+    wk, r = short_run_wk(vehicle, basis, track, speed,
+                         SolverSettings(step_s=STEP, carbody_formulation=formulation), actuators)
     assert r.metadata["carbody"]["formulation"] == formulation
-    return ride_metrics(r).rms_wk, r
+    return wk, r
 
 
 def test_passive_wk_rms_equals_the_ffrf_reference(vehicle, basis, track, speed):

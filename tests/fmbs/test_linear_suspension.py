@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fmbs_helpers import short_run_wk
 
 from railride.comfort.ride import ride_metrics
 from railride.control import ControlPlant, Controller, design_lqg
 from railride.errors import InputError
-from railride.fmbs import ActuatorInput, FmbsVehicle, RailInputs, SolverSettings, simulate_track
+from railride.fmbs import ActuatorInput, FmbsVehicle, RailInputs, SolverSettings
 from railride.fmbs.linear_suspension import system_tangent
 
 pytest.importorskip("railride.carbody_fe.basis")
@@ -53,11 +54,10 @@ def test_linear_element_reproduces_forces_and_tangent_at_the_static_state(vehicl
 
 
 def _wk(vehicle, basis, track, speed, suspension, actuators=None):
-    r = simulate_track(vehicle, track, speed, duration_s=2.0, lead_in_s=1.0, flexible=basis,
-                       actuators=actuators,
-                       settings=SolverSettings(step_s=STEP, suspension_formulation=suspension))
+    wk, r = short_run_wk(vehicle, basis, track, speed,
+                         SolverSettings(step_s=STEP, suspension_formulation=suspension), actuators)
     assert r.metadata["solver"]["suspension_formulation"] == suspension
-    return ride_metrics(r).rms_wk, r
+    return wk, r
 
 
 def test_passive_wk_rms_equals_the_connectors(vehicle, basis, track, speed):

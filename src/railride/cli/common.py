@@ -136,7 +136,7 @@ def actuator_level(text: str) -> float:
     return value
 
 
-def add_carbody_formulation_arg(p: argparse.ArgumentParser) -> None:
+def add_formulation_args(p: argparse.ArgumentParser) -> None:
     """``--carbody-formulation`` and ``--suspension-formulation``: the equations of the
     flexible car body and of the suspension in the 3-D model."""
     p.add_argument("--carbody-formulation", choices=("constant-mass", "ffrf"),

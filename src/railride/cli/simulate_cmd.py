@@ -14,7 +14,7 @@ from ..results import write_json_atomic
 from ..schemes import SCHEME_NAMES as SCHEMES
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
-                     add_carbody_formulation_arg, add_track_args, add_vehicle_args, build_track,
+                     add_formulation_args, add_track_args, add_vehicle_args, build_track,
                      positive_arg, print_comfort_table, speed_ms, track_metadata)
 
 DEFAULT_DURATION_S = 30.0
@@ -52,7 +52,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "fe / rigid, or the linearised 3-D vehicle reduced by balanced "
                         "truncation (3d)")
     add_actuator_weight_arg(p)
-    add_carbody_formulation_arg(p)
+    add_formulation_args(p)
     p.add_argument("--controller-hz", type=float, default=1000.0,
                    help="controller rate [Hz] (a whole number of solver steps per sample)")
     p.add_argument("--sensor", metavar="X,Y", action="append", default=[],

@@ -10,7 +10,7 @@ from ..track import get_spectrum
 from ..validation.fmbs_validation import ValidationConfig, run_validation
 from ..vehicle import load_vehicle
 from .common import (DEFAULT_TRACK_PSD, actuator_level, add_actuator_weight_arg,
-                     add_carbody_formulation_arg, add_vehicle_args, check_seed, positive_arg,
+                     add_formulation_args, add_vehicle_args, check_seed, positive_arg,
                      speed_ms)
 
 
@@ -34,7 +34,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "--rigid; default), the seed's Euler beam (beam), fe / rigid, or "
                         "the linearised 3-D vehicle reduced by balanced truncation (3d)")
     add_actuator_weight_arg(p)
-    add_carbody_formulation_arg(p)
+    add_formulation_args(p)
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")
     p.add_argument("--json", metavar="OUT", help="write the summary JSON")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: CPUs)")
