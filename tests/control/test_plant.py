@@ -34,20 +34,39 @@ def test_lag_in_series_with_the_control_input(vehicle, scheme):
     assert (p.semi_active is not None) == scheme.startswith("semi")
 
 
+@pytest.mark.parametrize("carbody", ["beam", "fe", "rigid"])
 @pytest.mark.parametrize("scheme", ["active-secondary", "active-primary"])
-def test_design_model_without_bogie_pitch_is_exact(plants, scheme):
-    # In the seed's vertical model bogie pitch never reaches a centre accelerometer: the
-    # secondary design model drops it and every transfer from track and commands to the 5
-    # accelerations stays unchanged (to rounding). The primary one keeps it.
-    p = plants[scheme]
+def test_design_model_is_exact(vehicle, scheme, carbody):
+    # The design model keeps every transfer from track and commands to the 5 accelerations
+    # of the model the loop runs on (to rounding). In the seed's vertical model (beam) bogie
+    # pitch never reaches them in the secondary stage, so it is dropped. In the FE-matched
+    # and rigid matched models the traction links couple bogie pitch to the car body, so
+    # it stays (dropping it there changed the car-centre response 30-fold at 7 Hz).
+    p = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     m = p.design_model(ACCELERATION_OUTPUTS)
-    dropped = len(BOGIE_PITCH_STATES) if scheme.endswith("secondary") else 0
+    dropped = len(BOGIE_PITCH_STATES) if (scheme.endswith("secondary")
+                                          and carbody == "beam") else 0
     assert m.A.shape[0] == p.system.A.shape[0] - dropped
     f = np.geomspace(0.1, 50, 40)
     rows = p.system.output_index(list(ACCELERATION_OUTPUTS))
     Hr, Hf = frequency_response(m, f), frequency_response(p.system, f)[:, rows]
     scale = np.abs(Hf).max(axis=(0, 1))                   # per input column
     np.testing.assert_allclose(Hr / scale, Hf / scale, rtol=0, atol=1e-9)
+
+
+def test_matched_secondary_model_needs_bogie_pitch(vehicle):
+    # What the exactness check protects against: held at zero, bogie pitch of the FE-matched
+    # model changes the car-centre response to the track by far more than rounding.
+    p = ControlPlant.from_vehicle(vehicle, "active-secondary", carbody="fe")
+    s = p.system
+    keep = [i for i, n in enumerate(s.state_names) if n not in BOGIE_PITCH_STATES]
+    rows = s.output_index(["acc_centre"])
+    cut = type(s)(s.A[np.ix_(keep, keep)], s.B[keep], s.C[np.ix_(rows, keep)], s.D[rows],
+                  tuple(s.state_names[i] for i in keep), s.input_names, ("acc_centre",))
+    f = np.array([7.0])
+    Hc = frequency_response(cut, f)[0, 0, :8]
+    Hf = frequency_response(s, f)[0, rows[0], :8]
+    assert np.abs(Hc - Hf).max() > 0.5 * np.abs(Hf).max()
 
 
 def test_discrete_plant_force_is_exact_lag_step(plants):

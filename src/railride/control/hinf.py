@@ -135,13 +135,33 @@ def _design_hinf(plant, sf, fs_hz, weights, settings, gamma_guess, base) -> Cont
         "synthesis_time_s": syn.time_s,
         "settings": asdict(settings), "weights": weights.to_dict(),
     }
-    Ck, Dk = controller_in_newtons(gp, Ck, Dk)     # acts on N, whatever P's force unit
-    Phi, Gam = discretise_zoh(Ak, Bk, 1.0 / fs_hz)
-    trial = ControllerMatrices(Phi, Gam, np.zeros((Ak.shape[0], plant.n_devices)), Ck, Dk,
-                               1.0 / fs_hz, CAR_BODY_ACCELERATIONS, plant.devices,
-                               plant.semi_active, {})
-    info["spectral_radius"] = check_stable(plant.discretise(1.0 / fs_hz), trial, what)
+    sampled_plant = plant.discretise(1.0 / fs_hz)
+    trial = _sampled(plant, Ak, Bk, *controller_in_newtons(gp, Ck, Dk), fs_hz)
+    if reduced is not None:
+        try:
+            info["spectral_radius"] = check_stable(sampled_plant, trial, what)
+        except DesignError:       # truncation passed the continuous checks, not the sampled
+            reduced = None        # loop: use the full-order controller (checked below)
+            Ak, Bk, Ck = syn.Ak, syn.Bk, syn.Ck
+            peak_full = peak_gain(_closed_loop(gp, Ak, Bk, Ck, Dk))[0]
+            if peak_full > syn.gamma * (1 + 1e-3):
+                raise DesignError(f"{what}: grid peak {peak_full:.4g} exceeds gamma "
+                                  f"{syn.gamma:.4g}") from None
+            trial = _sampled(plant, Ak, Bk, *controller_in_newtons(gp, Ck, Dk), fs_hz)
+            info.update(order=Ak.shape[0], reduced=False, peak=peak_full,
+                        reduction_refused="sampled loop unstable",
+                        controller_stable=bool(np.linalg.eigvals(Ak).real.max() < 0))
+    if reduced is None:
+        info["spectral_radius"] = check_stable(sampled_plant, trial, what)
     return dataclasses.replace(trial, info=info)   # the record complete before it is frozen
+
+
+def _sampled(plant: ControlPlant, Ak, Bk, Ck, Dk, fs_hz: float) -> ControllerMatrices:
+    """The controller (Ak, Bk) with outputs (Ck, Dk) in N, ZOH-sampled at ``fs_hz``."""
+    Phi, Gam = discretise_zoh(Ak, Bk, 1.0 / fs_hz)
+    return ControllerMatrices(Phi, Gam, np.zeros((Ak.shape[0], plant.n_devices)), Ck, Dk,
+                              1.0 / fs_hz, CAR_BODY_ACCELERATIONS, plant.devices,
+                              plant.semi_active, {})
 
 
 def _reduce(gp: GeneralisedPlant, Ak, Bk, Ck, Dk, order: int, gamma: float):

@@ -35,10 +35,13 @@ MECHATRONIC_SCHEMES = MECHATRONIC
 CAR_BODY_ACCELERATIONS = ACCELERATION_OUTPUTS[:3]
 #: Bogie-pitch coordinates. In the seed's vertical model they never reach a car-body or
 #: bogie-centre accelerometer (the secondary suspension acts at the bogie centre, the
-#: primary pair is symmetric about it), so the secondary design models leave them out (seed
-#: Section 3.1) without changing any used transfer. The primary stage keeps them: its four
-#: forces drive bogie pitch directly, and in the matched model (longitudinal coupling
-#: through the traction links) bogie pitch reaches the car body.
+#: primary pair is symmetric about it), so the secondary design model leaves them out (seed
+#: Section 3.1), but only where that is exact: no kept state, no output depends on them
+#: (:meth:`ControlPlant.design_model`). In the FE-matched model the traction links couple
+#: bogie pitch to the car body's longitudinal motion and bending, so there they stay: cutting
+#: them out (pitch held at zero) changed the design model's car-centre response to the track
+#: by a factor of 30 at 7 Hz against the model the loop runs on. The primary stage always
+#: keeps them: its four forces drive bogie pitch directly.
 BOGIE_PITCH_STATES = ("theta_t1", "theta_t2", "dtheta_t1", "dtheta_t2")
 
 
@@ -128,14 +131,18 @@ class ControlPlant:
 
     def design_model(self, outputs: tuple[str, ...] | list[str]) -> LinearSystem:
         """Continuous model restricted to the named outputs; without bogie pitch for the
-        secondary stage (see :data:`BOGIE_PITCH_STATES`).
+        secondary stage where no kept state and no named output depends on it, so the cut
+        is exact (see :data:`BOGIE_PITCH_STATES`).
 
         Inputs are the track (8) then the commands.
         """
         s = self.system
-        drop = BOGIE_PITCH_STATES if self.stage == "secondary" else ()
-        keep = [i for i, n in enumerate(s.state_names) if n not in drop]
         rows = s.output_index(list(outputs))
+        drop = [i for i, n in enumerate(s.state_names)
+                if self.stage == "secondary" and n in BOGIE_PITCH_STATES]
+        keep = [i for i in range(len(s.state_names)) if i not in drop]
+        if drop and (np.any(s.A[np.ix_(keep, drop)]) or np.any(s.C[np.ix_(rows, drop)])):
+            keep = list(range(len(s.state_names)))      # coupled: dropping would not be exact
         return LinearSystem(s.A[np.ix_(keep, keep)], s.B[keep], s.C[np.ix_(rows, keep)],
                             s.D[rows], tuple(s.state_names[i] for i in keep), s.input_names,
                             tuple(outputs))
