@@ -327,3 +327,28 @@ def test_degenerate_track_weight_fits_are_separated_or_refused():
     hp = Lowpass(0.02, 0.5, 4.0, highpass_hz=0.2)
     assert abs(hp.ss()(2j * math.pi * 1.3)) == pytest.approx(hp.magnitude(1.3), rel=1e-12)
     assert abs(hp.ss()(0.0)) < 1e-12
+
+
+def test_truncated_controller_unstable_when_sampled_falls_back_to_full_order(monkeypatch,
+                                                                              plants,
+                                                                              hinf_weights):
+    # The truncated controller is checked on the continuous loop; the sampled loop is
+    # checked after. A truncation that fails only there (seen with the FE-matched
+    # active-secondary design at order 30) gives way to the full-order controller.
+    import railride.control.hinf as hinf_mod
+
+    real = hinf_mod.check_stable
+    orders = []
+
+    def strict(plant, ctrl, what):
+        orders.append(ctrl.order)
+        if ctrl.order <= 30:
+            raise DesignError(f"{what}: sampled loop unstable (test)")
+        return real(plant, ctrl, what)
+
+    monkeypatch.setattr(hinf_mod, "check_stable", strict)
+    c = design_hinf(plants["active-secondary"], 1.0, FS, hinf_weights, HinfSettings(order=30))
+    assert orders[0] == 30 and orders[-1] == c.order > 30
+    assert c.info["reduced"] is False and c.info["reduction_refused"] == "sampled loop unstable"
+    assert c.info["order"] == c.order and c.info["spectral_radius"] < 1
+    assert c.info["peak"] <= c.info["gamma"] * (1 + 1e-3)
