@@ -125,8 +125,7 @@ def test_hinf_design_on_the_3d_model_is_stable_in_the_linearised_3d_loop(vehicle
     """An active-secondary H-infinity design on the reduced 3-D plant is stable with the
     full linearised 3-D vehicle and on its own design model."""
     from railride.fmbs import SolverSettings
-    from railride.validation.fmbs_validation import design_scheme_controller
-    from railride.validation.stability_evidence import stability_evidence
+    from railride.validation import design_scheme_controller, stability_evidence
 
     sc = design_scheme_controller(vehicle, "active-secondary", "hinf", 1.0, design_model="3d")
     assert sc.record["design"]["plant_reduction"]["order"] == 48
@@ -138,12 +137,12 @@ def test_hinf_design_on_the_3d_model_is_stable_in_the_linearised_3d_loop(vehicle
 def test_design_model_3d_is_an_option_of_the_validation():
     """``design_model="3d"`` is accepted; its 9-DOF runs use the matched 9-DOF model."""
     from railride.errors import InputError
-    from railride.validation._fmbs_cases import ninedof_carbody
-    from railride.validation.fmbs_validation import ValidationConfig
+    from railride.validation import TrackSpec, ValidationConfig, ValidationSetup
 
     assert ValidationConfig(design_model="3d").design_carbody == "3d"
-    assert ninedof_carbody({"design_model": "3d", "flexible": True}) == "fe"
-    assert ninedof_carbody({"design_model": "3d", "flexible": False}) == "rigid"
-    assert ninedof_carbody({"design_model": "beam"}) == "beam"
+    track = TrackSpec("fra5", 1, (1.0, 150.0))
+    assert ValidationSetup(track, design_model="3d", flexible=True).ninedof_carbody == "fe"
+    assert ValidationSetup(track, design_model="3d", flexible=False).ninedof_carbody == "rigid"
+    assert ValidationSetup(track, design_model="beam").ninedof_carbody == "beam"
     with pytest.raises(InputError, match="design model"):
         ValidationConfig(design_model="4d")

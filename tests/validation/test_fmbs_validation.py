@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from railride.cli import main
-from railride.validation._fmbs_cases import vehicle_variant
-from railride.validation.fmbs_validation import ValidationConfig, run_validation
+from railride.validation import ValidationConfig, run_validation, vehicle_variant
 from railride.vehicle import load_vehicle
 
 SCHEMES = ("passive", "active-secondary", "semi-active-secondary", "active-primary",

@@ -12,30 +12,33 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railride.validation import _fmbs_cases as work
-from railride.validation.agreement import compare_spectra
+from railride.schemes import PASSIVE
+from railride.validation import Case, TrackSpec, ValidationSetup, compare_spectra, make_options
+from railride.validation._fmbs_cases import run_fmbs_case, run_ninedof_case
 from railride.vehicle import load_vehicle
 
 POSITIONS = ("front", "centre")
 
 
 @pytest.fixture(scope="module")
-def common():
-    return {"vehicle": load_vehicle().to_dict(),
-            "track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
-            "lead_in_s": 5.0, "duration_s": 10.0, "fs_hz": 1000.0, "fmbs_step_s": 1e-3,
-            "design_speed_kmh": 120.0,
-            "actuator_f_high_hz": 10.0}
+def vehicle():
+    return load_vehicle()
 
 
-def _fmbs(common, flexible):
-    return work.run_fmbs_case({"common": {**common, "flexible": flexible},
-                               "scheme": "passive", "speed_kmh": 120.0})
+def _setup(flexible=True):
+    return ValidationSetup(TrackSpec("fra5", 1, (1.0, 150.0)), lead_in_s=5.0, duration_s=10.0,
+                           fs_hz=1000.0, fmbs_step_s=1e-3, flexible=flexible)
 
 
-def _simplified(common, carbody):
-    return work.run_ninedof_cases(common, 120.0, ("passive",), "hinf", 1.0, False,
-                                  carbody=carbody)["passive"]
+def _fmbs(vehicle, flexible):
+    case = Case("test", "speed", vehicle, PASSIVE, _setup(flexible), speed_kmh=120.0)
+    return run_fmbs_case(case)
+
+
+def _simplified(vehicle, carbody):
+    case = Case("test", "ninedof", vehicle, PASSIVE, _setup(), speed_kmh=120.0,
+                options=make_options(carbody=carbody))
+    return run_ninedof_case(case)
 
 
 def _db(a, b):
@@ -45,25 +48,25 @@ def _db(a, b):
             for p in POSITIONS}
 
 
-def test_rigid_3d_car_and_rigid_simplified_model_agree(common):
-    db = _db(_fmbs(common, False), _simplified(common, "rigid"))
+def test_rigid_3d_car_and_rigid_simplified_model_agree(vehicle):
+    db = _db(_fmbs(vehicle, False), _simplified(vehicle, "rigid"))
     assert db["front"] < 1.0 and db["centre"] < 1.0, db
 
 
 @pytest.fixture(scope="module")
-def flexible_run(common):
-    return _fmbs(common, True)
+def flexible_run(vehicle):
+    return _fmbs(vehicle, True)
 
 
-def test_flexible_3d_car_and_fe_matched_model_agree(common, flexible_run):
-    fe = _simplified(common, "fe")
+def test_flexible_3d_car_and_fe_matched_model_agree(vehicle, flexible_run):
+    fe = _simplified(vehicle, "fe")
     db = _db(flexible_run, fe)
     assert db["front"] < 1.5 and db["centre"] < 1.5, db
     for p in POSITIONS:
         assert fe["rms_wk"][p] == pytest.approx(flexible_run["rms_wk"][p], rel=0.10)
 
 
-def test_beam_model_is_further_from_the_3d_car_than_the_matched_one(common, flexible_run):
-    beam = _db(flexible_run, _simplified(common, "beam"))
-    fe = _db(flexible_run, _simplified(common, "fe"))
+def test_beam_model_is_further_from_the_3d_car_than_the_matched_one(vehicle, flexible_run):
+    beam = _db(flexible_run, _simplified(vehicle, "beam"))
+    fe = _db(flexible_run, _simplified(vehicle, "fe"))
     assert beam["front"] > fe["front"] + 1.0, (beam, fe)

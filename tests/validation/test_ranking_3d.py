@@ -17,7 +17,7 @@ from railride.carbody_fe import modal_basis
 from railride.comfort.ride import ride_metrics
 from railride.fmbs import SolverSettings, simulate_track
 from railride.track import Irregularity
-from railride.validation.fmbs_validation import design_scheme_controller
+from railride.validation import design_scheme_controller
 from railride.vehicle import load_vehicle
 
 pytestmark = pytest.mark.slow

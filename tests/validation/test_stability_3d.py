@@ -9,18 +9,17 @@ from __future__ import annotations
 import pytest
 
 from railride.carbody_fe import modal_basis
-from railride.validation import _fmbs_cases as work
-from railride.validation.stability_evidence import stability_evidence
+from railride.schemes import MECHATRONIC
+from railride.validation import design_scheme_controller, stability_evidence
 from railride.vehicle import load_vehicle
 
 pytestmark = pytest.mark.slow
 
 
-def _common(vehicle, design_model):
-    return {"vehicle": vehicle.to_dict(), "track": {"psd": "fra5", "seed": 1,
-                                                    "band_m": [1.0, 150.0]},
-            "lead_in_s": 5.0, "fs_hz": 1000.0, "design_speed_kmh": 120.0,
-            "actuator_f_high_hz": 10.0, "design_model": design_model}
+def _design(vehicle, design_model, scheme):
+    """The validation's H-infinity design at SF 1 (FRA 5 seed 1, 120 km/h, 1 kHz)."""
+    return design_scheme_controller(vehicle, scheme, "hinf", 1.0,
+                                    design_model=design_model).matrices
 
 
 @pytest.fixture(scope="module")
@@ -28,9 +27,9 @@ def vehicle():
     return load_vehicle()
 
 
-@pytest.mark.parametrize("scheme", work.MECHATRONIC)
+@pytest.mark.parametrize("scheme", MECHATRONIC)
 def test_fe_designs_are_stable_in_3d(vehicle, scheme):
-    ctrl = work.design(_common(vehicle, "fe"), scheme, "hinf", 1.0)
+    ctrl = _design(vehicle, "fe", scheme)
     ev = stability_evidence(vehicle, modal_basis(vehicle), ctrl, scheme, 120 / 3.6, "fe")
     assert ev.stable and ev.three_d.stable
     assert ev.design_model.stable and ev.disk_margin.alpha > 0.3
@@ -40,7 +39,7 @@ def test_beam_design_of_the_secondary_stage_is_unstable_in_3d(vehicle):
     """The beam design model does not see the 3-D bogie's bounce near 36 Hz: the loop
     pumps it (the flexible 3-D time run diverges), while on its own design model the same
     controller is stable with a disk margin above 0.3."""
-    ctrl = work.design(_common(vehicle, "beam"), "active-secondary", "hinf", 1.0)
+    ctrl = _design(vehicle, "beam", "active-secondary")
     ev = stability_evidence(vehicle, modal_basis(vehicle), ctrl, "active-secondary",
                             120 / 3.6, "beam")
     assert not ev.stable

@@ -97,7 +97,7 @@ def one_line_warnings():
 
 
 def _design(args: argparse.Namespace, vehicle):
-    from ..validation.fmbs_validation import design_scheme_controller
+    from ..validation import design_scheme_controller
 
     track = ({"file": args.track_file} if args.track_file else
              {"psd": args.track_psd or "fra5", "seed": args.seed,
@@ -114,7 +114,7 @@ def _design(args: argparse.Namespace, vehicle):
 def _stability(args: argparse.Namespace, vehicle, design, speed: float, settings) -> dict:
     """Stability evidence of the designed controller (3-D poles, design-model margin)."""
     from ..carbody_fe import modal_basis
-    from ..validation.stability_evidence import stability_evidence
+    from ..validation import stability_evidence
 
     flexible = False if args.rigid else modal_basis(vehicle)
     return stability_evidence(vehicle, flexible, design.matrices, args.scheme, speed,
@@ -130,7 +130,7 @@ def _unstable_text(stability: dict) -> str:
 
 
 def _design_carbody(args: argparse.Namespace) -> str:
-    from ..validation.fmbs_validation import design_carbody
+    from ..validation import design_carbody
 
     return design_carbody(args.design_model, flexible=not args.rigid)
 

@@ -69,7 +69,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study; print the main figures and the files written; exit status."""
     from ..control import ActuatorWeight, HinfSettings
-    from ..validation.ninedof_study import StudyConfig, default_jobs, summary_json, run_study
+    from ..validation import StudyConfig, default_jobs, run_study, summary_json
 
     vehicle = load_vehicle(args.vehicle)
     speed_ms(args)
@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
 
 def run_calibration(args: argparse.Namespace) -> int:
     """Calibrate the force-weight level; print it with the ratios and peak forces."""
-    from ..validation.weight_calibration import calibrate_actuator_level
+    from ..validation import calibrate_actuator_level
 
     vehicle = load_vehicle(args.vehicle)
     v = speed_ms(args)

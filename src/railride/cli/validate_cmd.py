@@ -7,7 +7,7 @@ import argparse
 from ..errors import InputError
 from ..results import write_json_atomic
 from ..track import get_spectrum
-from ..validation.fmbs_validation import ValidationConfig, run_validation
+from ..validation import ValidationConfig, build_track, run_validation, summary_table
 from ..vehicle import load_vehicle
 from .common import (DEFAULT_TRACK_PSD, actuator_level, add_actuator_weight_arg,
                      add_formulation_args, add_vehicle_args, check_seed, positive_arg,
@@ -62,14 +62,10 @@ def run(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     # Check the track up front: one clear error before any model is built.
     if args.track_file:
-        from ..validation._fmbs_cases import build_track
-
         build_track(track, 0.0)
     else:
         get_spectrum(track["psd"])
     result = run_validation(vehicle, track, cfg, args.out)
-    from ..validation._fmbs_report import summary_table
-
     print(summary_table(result))
     for name, key in (("beam model", "agreement_below_15hz"),
                       ("FE-matched model", "agreement_below_15hz_fe")):

@@ -1,160 +1,68 @@
-"""Work units of the 3-D validation: controller designs, one 3-D run, 9-DOF runs.
+"""The 3-D validation's runner: one 3-D run, one 9-DOF run, the figures of each.
 
-The functions a process pool runs are top-level and take JSON-like case dicts, so finished
-cases can be stored by :mod:`railride.validation.sweep` and an interrupted sweep resumes.
-Each worker rebuilds the vehicle, the track (same spec and seed, same profile) and the
-controller designs it needs (kept in a per-process cache: an H-infinity design takes ~1 s).
+:class:`ValidationRunner` is the validation's :class:`railride.validation.engine.Runner`:
+each design alone (H-infinity or LQG on the design model, :func:`make_design`; a design
+that fails is recorded as a :class:`~railride.validation.engine.DesignFailure` and the
+cases that need it report it), each case simulated alone: ``kind`` ``"ninedof"`` in the
+simplified model, the others (``speed``, ``baseline``, ``robustness``) in the 3-D model.
+Cases carry the typed vehicle, scheme and :class:`ValidationSetup`; a worker rebuilds only
+the track (same spec and seed, same profile).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from functools import lru_cache
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 
 from ..comfort.ride import (POSITIONS, SIGNAL_OF_POSITION, acceleration_psds, carbody_comfort,
                             ride_metrics)
-from ..control import (ActuatorWeight, ClosedLoopCase, ControlPlant, Controller,
-                       ControllerMatrices, HinfWeights, LqgSettings, design_hinf, design_lqg,
-                       iter_closed_loop, track_weights_from_inputs)
+from ..control import ClosedLoopCase, ControlPlant, Controller, ControllerMatrices
 from ..control.actuators import non_dissipative_fraction
-from ..control.plant import stage_of
-from ..control.weights import TABLE2_LEVEL
 from ..control.controller import DesignError
 from ..ninedof.run import simulate_passive
 from ..results import SimulationResult
 from ..schemes import MECHATRONIC, SCHEME_NAMES
-from ..track import Irregularity, load_track_csv, wheel_inputs
-from ..vehicle import Vehicle, vehicle_from_dict
+from ..vehicle import Vehicle
+from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, ValidationSetup,
+                          build_track, design_key, design_plant, for_scheme, make_design,
+                          ninedof_carbody, run_inputs, vehicle_variant)
+from .engine import Case, DesignFailure, DesignKey, Runner
+
+__all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
+           "ValidationRunner", "ValidationSetup", "ZeroForce", "build_track", "design_key",
+           "design_plant", "for_scheme", "make_design", "ninedof_carbody", "run_fmbs_case",
+           "run_ninedof_case", "summarise", "vehicle_variant"]
 
 SCHEMES = SCHEME_NAMES
 PSD_MAX_HZ = 30.0
 HISTORY_FS_HZ = 200.0      # stored time histories (figures) are decimated to this rate
-DESIGN_RECORD_S = 100.0    # track record the H-inf track weights are fitted to (as the study)
 
 
-def build_track(spec: dict[str, Any], length_m: float) -> Irregularity:
-    """The track of a case spec: ``{"file": path}`` or ``{"psd", "seed", "band_m"}``."""
-    if "file" in spec:
-        return load_track_csv(spec["file"])
-    lo, hi = spec["band_m"]
-    return Irregularity.from_spectrum(spec["psd"], length_m=length_m, wavelength_min_m=lo,
-                                      wavelength_max_m=hi, seed_or_rng=spec["seed"])
+class ValidationRunner(Runner):
+    """Designs and runs of the validation's cases (no state: each case says everything)."""
+
+    def design(self, keys: Sequence[DesignKey]) -> list[Any]:
+        out: list[Any] = []
+        for k in keys:
+            try:
+                out.append(make_design(k))
+            except (DesignError, ValueError, np.linalg.LinAlgError) as exc:
+                # a synthesis that fails on this design model: recorded, the sweep goes on
+                out.append(DesignFailure(f"{type(exc).__name__}: {exc}".splitlines()[0]))
+        return out
+
+    def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
+        return [run_ninedof_case(c, d) if c.kind == "ninedof" else run_fmbs_case(c, d)
+                for c, d in zip(cases, designs)]
 
 
-def vehicle_variant(vehicle: Vehicle, carbody_mass: float = 1.0,
-                    suspension: float = 1.0) -> Vehicle:
-    """The vehicle with every part of the car body's mass (shell density, distributed
-    masses, equipment, payload; hence its inertias) scaled by ``carbody_mass`` and every
-    primary/secondary stiffness and damping coefficient scaled by ``suspension``."""
-    cb = vehicle.carbody
-    f = carbody_mass
-
-    def heavier(items: tuple) -> tuple:
-        return tuple(dataclasses.replace(it, mass=it.mass * f) for it in items)
-
-    cb = dataclasses.replace(
-        cb, shell=dataclasses.replace(cb.shell, density=cb.shell.density * f),
-        distributed=heavier(cb.distributed), equipment=heavier(cb.equipment),
-        payload=dataclasses.replace(cb.payload, mass=cb.payload.mass * f),
-        **{k: getattr(cb, k) * f for k in ("mass", "inertia_xx", "inertia_yy", "inertia_zz")
-           if getattr(cb, k) is not None})
-
-    def scaled(part: Any) -> Any:
-        keys = [f.name for f in dataclasses.fields(part)
-                if any(w in f.name for w in ("stiffness", "damping", "coefficient"))]
-        return dataclasses.replace(part, **{k: getattr(part, k) * suspension for k in keys})
-
-    return dataclasses.replace(vehicle, carbody=cb, primary=scaled(vehicle.primary),
-                               secondary=scaled(vehicle.secondary))
-
-
-def _inputs(common: dict[str, Any], speed_kmh: float, vehicle: Vehicle, fs_hz: float):
-    v = speed_kmh / 3.6
-    run_s = common["lead_in_s"] + common["duration_s"]
-    t = np.arange(int(round(run_s * fs_hz)) + 1) / fs_hz
-    span = max(vehicle.axle_x) - min(vehicle.axle_x)
-    track = build_track(common["track"], v * run_s + span + 10.0)
-    return wheel_inputs(track, v, t, vehicle.axle_x), track
-
-
-@lru_cache(maxsize=64)
-def _design_cached(vehicle_json: str, scheme: str, controller: str, sf: float, fs_hz: float,
-                   design_key: str) -> ControllerMatrices:
-    import json
-
-    common = {**json.loads(design_key), "duration_s": DESIGN_RECORD_S}
-    vehicle = vehicle_from_dict(json.loads(vehicle_json), "<validation>")
-    wi, _ = _inputs(common, common["design_speed_kmh"], vehicle, fs_hz)
-    v = common["design_speed_kmh"] / 3.6
-    track_w = track_weights_from_inputs(wi.displacement, wi.velocity, fs_hz, v)
-    # Full-active plant of the stage: the semi-active scheme uses the same design with its
-    # clipping law attached (as in the 9-DOF study).
-    stage = stage_of(scheme)
-    plant = design_plant(vehicle, f"active-{stage}", common, common["design_speed_kmh"] / 3.6)
-    if controller == "hinf":
-        act = ActuatorWeight(f_high_hz=common["actuator_f_high_hz"],
-                             level=common.get("actuator_level_per_n") or TABLE2_LEVEL)
-        ctrl = design_hinf(plant, sf, fs_hz, HinfWeights(track_w, act))
-    elif controller == "lqg":
-        qz, qv = track_w.psd_at(1.0)
-        ctrl = design_lqg(plant, sf, fs_hz, LqgSettings(process_noise_z=qz, process_noise_v=qv))
-    else:
-        raise ValueError(f"unknown controller {controller!r}")
-    reduction = getattr(plant, "reduction", None)
-    if reduction is not None:   # the 3-D design model: its reduction goes with the record
-        ctrl = dataclasses.replace(ctrl, info={**ctrl.info,
-                                               "plant_reduction": reduction.to_dict()})
-    semi = ControlPlant.from_vehicle(vehicle, scheme).semi_active
-    return ctrl.with_semi_active(semi)
-
-
-def design_plant(vehicle: Vehicle, scheme: str, common: dict[str, Any], speed_ms: float,
-                 flexible: Any = None) -> ControlPlant:
-    """The design model of a case: the 9-DOF plant with the car body named by
-    ``common["design_model"]``, or for ``"3d"`` the reduced linearised 3-D vehicle
-    (:func:`railride.fmbs.design_plant.reduced_plant_3d`) at ``speed_ms`` [m/s] with the
-    case's car body (``flexible``: its modal basis or ``False``; default from
-    ``common["flexible"]``) and car-body formulation."""
-    model = common.get("design_model", "beam")
-    if model != "3d":
-        return ControlPlant.from_vehicle(vehicle, scheme, carbody=model)
-    from ..fmbs.design_plant import reduced_plant_3d
-
-    if flexible is None:
-        flexible = common.get("flexible", True)
-        if flexible:
-            from ..carbody_fe import modal_basis
-
-            flexible = modal_basis(vehicle)
-    return reduced_plant_3d(vehicle, scheme, speed_ms, flexible, _settings(common))
-
-
-def ninedof_carbody(common: dict[str, Any]) -> str:
-    """Car body of the 9-DOF model that stands for the design model in the 9-DOF runs: the
-    design model's, or for ``"3d"`` the matched one (``"fe"``, or ``"rigid"``)."""
-    model = common.get("design_model", "beam")
-    if model != "3d":
-        return model
-    return "fe" if common.get("flexible", True) else "rigid"
-
-
-def design(common: dict[str, Any], scheme: str, controller: str, sf: float) -> ControllerMatrices:
-    """Controller of a scheme designed on its design model (9-DOF, or the reduced 3-D
-    vehicle) of the nominal vehicle at the design speed."""
-    import json
-
-    keys = ["track", "lead_in_s", "design_speed_kmh", "actuator_f_high_hz",
-            "actuator_level_per_n", "design_model"]
-    if common.get("design_model") == "3d":   # the 3-D design model depends on these too
-        keys += ["flexible", "carbody_formulation"]
-    key = json.dumps({k: common.get(k) for k in keys}, sort_keys=True)
-    return _design_cached(json.dumps(common["vehicle"], sort_keys=True), scheme, controller,
-                          float(sf), float(common["fs_hz"]), key)
+def _inputs(case: Case, vehicle: Vehicle, fs_hz: float):
+    s: ValidationSetup = case.setup
+    speed = s.design_speed_kmh if case.speed_kmh is None else case.speed_kmh
+    return run_inputs(s.track, speed, s.lead_in_s + s.duration_s, vehicle, fs_hz)
 
 
 class ZeroForce:
@@ -207,50 +115,50 @@ def floor_map_record(vehicle: Vehicle, result: SimulationResult) -> dict[str, An
     return data
 
 
-def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
-    """One 3-D run (passive or controlled); JSON-serialisable record."""
+def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
+    """One 3-D run (passive, controller off, or controlled by ``design``, the stage's
+    design of the case's key); JSON-serialisable record."""
     from ..carbody_fe import modal_basis
     from ..fmbs import ActuatorInput, simulate_inputs
 
-    common = case["common"]
-    nominal = vehicle_from_dict(common["vehicle"], "<validation>")
-    variant = case.get("variant", {})
-    vehicle = vehicle_variant(nominal, **variant) if variant else nominal
-    settings = _settings(common)
-    wi, track = _inputs(common, case["speed_kmh"], vehicle, 1.0 / settings.step_s)
-    flexible = modal_basis(vehicle) if common["flexible"] else False
+    setup: ValidationSetup = case.setup
+    nominal, scheme = case.vehicle, case.scheme.name
+    variant = case.variant
+    vehicle = (vehicle_variant(nominal, variant.carbody_mass, variant.suspension)
+               if variant else nominal)
+    settings = setup.settings()
+    wi, track = _inputs(case, vehicle, 1.0 / settings.step_s)
+    flexible = modal_basis(vehicle) if setup.flexible else False
     actuators, devices, extra = None, (), {}
-    if case.get("controller") == "zero":
-        stage = stage_of(case["scheme"])
-        devices = ControlPlant.from_vehicle(nominal, case["scheme"]).devices
-        actuators = ActuatorInput(ZeroForce(len(devices), 1.0 / common["fs_hz"]), stage)
-    elif case["scheme"] != "passive":
-        try:
-            ctrl = design(common, case["scheme"], case["controller"], case["sf"])
-        except (DesignError, ValueError, np.linalg.LinAlgError) as exc:
-            # a synthesis that fails on this design model: recorded, the sweep goes on
-            return {"failed": f"design: {type(exc).__name__}: {exc}".splitlines()[0]}
-        stage = stage_of(case["scheme"])
-        actuators = ActuatorInput(Controller(ctrl), stage)
-        devices = ControlPlant.from_vehicle(nominal, case["scheme"]).devices
+    if case.controller == "zero":
+        devices = ControlPlant.from_vehicle(nominal, scheme).devices
+        actuators = ActuatorInput(ZeroForce(len(devices), 1.0 / setup.fs_hz),
+                                  case.scheme.stage)
+    elif case.scheme.mechatronic:
+        if isinstance(design, DesignFailure):
+            return {"failed": f"design: {design.message}"}
+        ctrl = for_scheme(design, nominal, scheme)
+        actuators = ActuatorInput(Controller(ctrl), case.scheme.stage)
+        devices = ControlPlant.from_vehicle(nominal, scheme).devices
         # Poles of the design with the linearised 3-D vehicle and on its design model,
         # disk margin (for this vehicle: nominal or the robustness variant)
-        extra["stability"] = _stability(vehicle, flexible, common, ctrl, case)
+        extra["stability"] = _stability(vehicle, flexible, setup, ctrl, case)
         if variant:
-            extra["ninedof_rms_wk"] = _ninedof_closed_loop_wk(common, case, vehicle, ctrl)
+            extra["ninedof_rms_wk"] = _ninedof_closed_loop_wk(case, vehicle, ctrl)
         extra["design"] = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
                                                      "plant_reduction") if k in ctrl.info}
     t0 = time.perf_counter()
     try:
-        result = simulate_inputs(vehicle, wi, common["lead_in_s"], flexible, actuators,
+        result = simulate_inputs(vehicle, wi, setup.lead_in_s, flexible, actuators,
                                  settings, metadata={"track": track.source})
     except Exception as exc:  # a diverging controlled run: record it, do not lose the sweep
-        if case["scheme"] == "passive":
+        if not case.scheme.mechatronic:
             raise
         return {"failed": f"{type(exc).__name__}: {exc}".splitlines()[0], **extra}
-    rec = summarise(result, devices, case.get("history", False))
+    history = bool(case.option("history", False))
+    rec = summarise(result, devices, history)
     rec["comfort"] = carbody_comfort(result).to_dict()   # lateral and overall (EN 12299)
-    if case.get("history", False):   # the design-speed cases: where on the floor it is worst
+    if history:   # the design-speed cases: where on the floor it is worst
         rec["comfort_map"] = floor_map_record(vehicle, result)
     rec.update(extra)
     rec["wall_time_s"] = time.perf_counter() - t0
@@ -267,81 +175,71 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
     return rec
 
 
-def _settings(common: dict[str, Any]):
-    """The 3-D solver settings of a case (step, car-body and suspension formulation)."""
-    from ..fmbs import SolverSettings
-
-    default = SolverSettings()
-    return SolverSettings(step_s=common.get("fmbs_step_s", default.step_s),
-                          carbody_formulation=common.get("carbody_formulation",
-                                                         default.carbody_formulation),
-                          suspension_formulation=common.get("suspension_formulation",
-                                                            default.suspension_formulation))
-
-
-def _stability(vehicle: Vehicle, flexible: Any, common: dict[str, Any],
-               ctrl: ControllerMatrices, case: dict[str, Any]) -> dict[str, Any]:
+def _stability(vehicle: Vehicle, flexible: Any, setup: ValidationSetup,
+               ctrl: ControllerMatrices, case: Case) -> dict[str, Any]:
     """Stability evidence of a case's design (``{"failed": ...}`` if it cannot be computed);
     ``flexible`` is the case's modal basis or ``False``."""
     from .stability_evidence import stability_evidence
 
     try:
-        ev = stability_evidence(vehicle, flexible, ctrl, case["scheme"], case["speed_kmh"] / 3.6,
-                                common.get("design_model", "beam"), _settings(common))
+        ev = stability_evidence(vehicle, flexible, ctrl, case.scheme.name,
+                                case.speed_kmh / 3.6, setup.design_model, setup.settings())
     except (np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
         return {"stable": None, "failed": f"{type(exc).__name__}: {exc}".splitlines()[0]}
     return ev.to_dict()
 
 
-def _ninedof_closed_loop_wk(common: dict[str, Any], case: dict[str, Any], vehicle: Vehicle,
+def _ninedof_closed_loop_wk(case: Case, vehicle: Vehicle,
                             ctrl: ControllerMatrices) -> dict[str, float] | None:
     """Wk RMS front/centre of a controller on a (perturbed) design-model vehicle, or None if
     the loop is unstable or diverges."""
-    fs = float(common["fs_hz"])
-    wi, _ = _inputs(common, case["speed_kmh"], vehicle, fs)
-    run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, case["scheme"],
-                                                   carbody=ninedof_carbody(common)), ctrl)
+    setup: ValidationSetup = case.setup
+    fs = float(setup.fs_hz)
+    wi, _ = _inputs(case, vehicle, fs)
+    run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, case.scheme.name,
+                                                   carbody=setup.ninedof_carbody), ctrl)
     try:
-        res = next(iter_closed_loop([run], wi.displacement, wi.velocity, fs,
-                                    common["lead_in_s"],
-                                    outputs=["acc_front", "acc_centre", "acc_rear"],
-                                    strict=False))
+        res = next(iter_closed_loop_one(run, wi, fs, setup.lead_in_s,
+                                        ["acc_front", "acc_centre", "acc_rear"]))
     except DesignError:
         return None
     wk = ride_metrics(res).rms_wk
     return {p: wk[p] for p in POSITIONS} if all(math.isfinite(v) for v in wk.values()) else None
 
 
-def run_ninedof_cases(common: dict[str, Any], speed_kmh: float, schemes: tuple[str, ...],
-                      controller: str, sf: float, history: bool,
-                      carbody: str = "beam") -> dict[str, dict[str, Any]]:
-    """The simplified model on the same (vertical) track: passive and controlled schemes.
+def iter_closed_loop_one(run: ClosedLoopCase, wi: Any, fs: float, lead_in_s: float,
+                         outputs: list[str]):
+    from ..control import iter_closed_loop
 
-    ``carbody`` selects the seed's Euler-beam car body or the FE-matched one; the controllers
-    are the same designs in both (made on the beam model, as the 3-D runs use).
-    """
-    vehicle = vehicle_from_dict(common["vehicle"], "<validation>")
-    fs = float(common["fs_hz"])
-    wi, _ = _inputs(common, speed_kmh, vehicle, fs)
-    out: dict[str, dict[str, Any]] = {}
-    if "passive" in schemes:
-        res = simulate_passive(vehicle, wi.displacement, wi.velocity, fs, common["lead_in_s"],
+    return iter_closed_loop([run], wi.displacement, wi.velocity, fs, lead_in_s,
+                            outputs=outputs, strict=False)
+
+
+def run_ninedof_case(case: Case, design: Any = None) -> dict[str, Any]:
+    """The simplified model (car body ``case.option("carbody")``: the seed's Euler beam, the
+    FE-matched or the rigid one) on the same vertical track: passive, or controlled by the
+    same stage design the 3-D runs use."""
+    setup: ValidationSetup = case.setup
+    vehicle, scheme = case.vehicle, case.scheme.name
+    carbody = case.option("carbody", "beam")
+    history = bool(case.option("history", False))
+    fs = float(setup.fs_hz)
+    wi, _ = _inputs(case, vehicle, fs)
+    if not case.scheme.mechatronic:
+        res = simulate_passive(vehicle, wi.displacement, wi.velocity, fs, setup.lead_in_s,
                                carbody=carbody)
-        out["passive"] = summarise(res, (), history)
-    cases = [ClosedLoopCase(ControlPlant.from_vehicle(vehicle, s, carbody=carbody),
-                            design(common, s, controller, sf),
-                            {"scheme": s}) for s in schemes if s != "passive"]
+        return summarise(res, (), history)
+    if isinstance(design, DesignFailure):
+        return {"rms_wk": None, "failed": f"design: {design.message}"}
+    run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody),
+                         for_scheme(design, vehicle, scheme), {"scheme": scheme})
     names = ["acc_front", "acc_centre", "acc_rear"] + [f"force_{d}" for d in
                                                       ("s1", "s2", "p1", "p2", "p3", "p4")]
-    for case in cases:   # one at a time: a design unstable on this model is recorded, not fatal
-        try:
-            res = next(iter_closed_loop([case], wi.displacement, wi.velocity, fs,
-                                        common["lead_in_s"], outputs=names, strict=False))
-        except DesignError as exc:
-            out[case.labels["scheme"]] = {"rms_wk": None, "failed": str(exc)}
-            continue
-        out[case.labels["scheme"]] = summarise(res, case.plant.devices, history)
-    return out
+    try:   # a design unstable on this model is recorded, not fatal
+        res = next(iter_closed_loop_one(run, wi, fs, setup.lead_in_s, names))
+    except DesignError as exc:
+        return {"rms_wk": None, "failed": str(exc)}
+    return summarise(res, run.plant.devices, history)
 
 
 def reduction(value: float, passive: float) -> float:

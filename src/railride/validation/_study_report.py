@@ -85,13 +85,9 @@ def write_outputs(result: dict[str, Any], out: Path, jobs: int = 1,
              ("plot_response_time", (result, out / "response_time.png")),
              ("plot_hinf_weights", (result["weights"], out / "hinf_weights.png",
                                     [lv[0], 1.0, lv[-1]], result.get("track_input_psd")))]
-    if jobs > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    from .runner import parallel_map
 
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            paths += list(pool.map(_figure, *zip(*figs)))
-    else:
-        paths += [_figure(n, a) for n, a in figs]
+    paths += parallel_map(_figure, figs, jobs)
     return paths
 
 

@@ -1,16 +1,18 @@
-"""Work units of the 9-DOF study: designs, batched simulations, metrics of one case.
+"""The 9-DOF study's configuration of the studies engine: settings, runner, metrics.
 
-Kept apart from :mod:`railride.validation.ninedof_study` (orchestration, files) so that the
-functions a process pool runs are small, top-level and picklable. A worker gets the
-wheelset inputs once (pool initializer) and builds its plants from the vehicle dict.
+:class:`StudyRunner` is the study's :class:`railride.validation.engine.Runner`: designs in
+chains along SF (one chain per stage and controller, so each gamma bisection starts next to
+its neighbour's optimum), the semi-active cases of a stage simulated in one batched
+nonlinear loop, the full-active ones one by one (linear, modal). It holds the vehicle and
+the wheelset inputs, which the engine sends once to every worker process.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
-from typing import Any
+from dataclasses import asdict, dataclass, replace
+from typing import Any, Hashable, Sequence
 
 import numpy as np
 
@@ -21,7 +23,8 @@ from ..control.actuators import SemiActiveLaw, non_dissipative_fraction
 from ..control.hinf import generalised_plant
 from ..results import SimulationResult
 from ..schemes import REPORT_POSITIONS as POSITIONS
-from ..vehicle import Vehicle, vehicle_from_dict
+from ..vehicle import Vehicle
+from .engine import Case, DesignKey, Runner
 
 BAND_HZ = (8.5, 9.5)
 PSD_WINDOW_S = 5.0          # seed Section 2.3.1: Hann, 5 s windows, 50 % overlap
@@ -29,66 +32,163 @@ PSD_MAX_HZ = 30.0
 
 
 @dataclass(frozen=True)
-class DesignJob:
-    """Designs of one chain: one stage and controller, several (SF, T_r) in order."""
+class StudyDesign:
+    """Design settings of the study's controllers (the ``setup`` of its design keys).
 
-    stage: str
-    controller: str                       # "lqg" or "hinf"
-    points: tuple[tuple[float, float], ...]   # (sf, tr_s)
-    fs_hz: float
+    Attributes
+    ----------
+    lqg : LQG noise intensities
+    hinf : H-infinity synthesis settings
+    weights : H-infinity weights (track weights fitted to the study's track)
+    carbody : car body of the design model (``"beam"`` or ``"fe"``)
+    """
+
     lqg: LqgSettings
     hinf: HinfSettings
     weights: HinfWeights
+    carbody: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"lqg": asdict(self.lqg), "hinf": asdict(self.hinf),
+                "weights": self.weights.to_dict(), "carbody": self.carbody}
 
 
-_STATE: dict[str, Any] = {}
+@dataclass(frozen=True)
+class StudySetup:
+    """What every case of the study shares (the ``setup`` of its cases).
 
+    Attributes
+    ----------
+    track : fingerprint of the track profile
+    speed_kmh : running speed [km/h]
+    duration_s, lead_in_s : analysed record and the lead-in before it [s]
+    fs_hz : simulation and controller rate [Hz]
+    semi_active_lag : ``"coefficient"`` or ``"force"``
+    design : the controllers' design settings
+    """
 
-def init_worker(vehicle_dict: dict, w: np.ndarray | None, carbody: str = "beam") -> None:
-    """Pool initializer: the vehicle, the wheelset inputs (8, n) and the simplified model's
-    car body (``beam`` or ``fe``) for this process."""
-    from ..control._threads import set_blas_threads
+    track: str
+    speed_kmh: float
+    duration_s: float
+    lead_in_s: float
+    fs_hz: float
+    semi_active_lag: str
+    design: StudyDesign
 
-    set_blas_threads(1)
-    _STATE["vehicle"] = vehicle_from_dict(vehicle_dict, "<study>")
-    _STATE["w"] = w
-    _STATE["carbody"] = carbody
-
-
-def _vehicle() -> Vehicle:
-    return _STATE["vehicle"]
+    def to_dict(self) -> dict[str, Any]:
+        return {"track": self.track, "speed_kmh": self.speed_kmh,
+                "duration_s": self.duration_s, "lead_in_s": self.lead_in_s,
+                "fs_hz": self.fs_hz, "semi_active_lag": self.semi_active_lag,
+                "design": self.design.to_dict()}
 
 
 def active_scheme(stage: str) -> str:
     return f"active-{stage}"
 
 
-def run_design_job(job: DesignJob) -> list[tuple[tuple[float, float], ControllerMatrices]]:
-    """Design every point of a chain (gamma guesses chained along SF); full-active plant.
+class StudyRunner(Runner):
+    """Designs and simulations of the study's cases on one set of wheelset inputs.
 
-    The semi-active scheme of the same stage has the same plant (residual damping) and uses
-    the same controller with its clipping law attached.
+    Parameters
+    ----------
+    vehicle
+        The vehicle.
+    w
+        Wheelset displacements and velocities, shape (8, n) [m, m/s], at the setup's rate.
     """
-    v = _vehicle()
-    out = []
-    guess, prev_sf = 0.1, None          # near the optimum of the default weights at SF 0.3
-    bases: dict[float, Any] = {}
-    for sf, tr in job.points:
-        plant = ControlPlant.from_vehicle(v, active_scheme(job.stage), tr,
-                                          carbody=_STATE.get("carbody", "beam"))
-        t0 = time.perf_counter()
-        if job.controller == "lqg":
-            c = design_lqg(plant, sf, job.fs_hz, job.lqg)
-        else:
-            if tr not in bases:
-                bases[tr] = generalised_plant(plant, 1.0, job.weights)
-            if prev_sf is not None:
-                guess *= (sf / prev_sf) ** 0.4
-            c = design_hinf(plant, sf, job.fs_hz, job.weights, job.hinf, guess, bases[tr])
-            guess, prev_sf = c.info["gamma_opt"], sf
-        c = replace(c, info={**c.info, "design_time_s": time.perf_counter() - t0})
-        out.append(((sf, tr), c))
-    return out
+
+    blas_threads = 1      # 20-120 state matrices: threaded BLAS only adds overhead
+
+    def __init__(self, vehicle: Vehicle, w: np.ndarray) -> None:
+        self.vehicle, self.w = vehicle, w
+
+    def chain(self, key: DesignKey) -> Hashable:
+        return (key.stage, key.controller)
+
+    def chain_order(self, key: DesignKey) -> Any:
+        return (key.tr_s, key.sf)
+
+    def chain_rank(self, chain: Hashable) -> Any:
+        stage, controller = chain     # H-infinity and the primary stage take longest
+        return (controller != "hinf", stage != "primary")
+
+    def design(self, keys: Sequence[DesignKey]) -> list[ControllerMatrices]:
+        """Design every key of a chain (gamma guesses chained along SF); full-active plant.
+
+        The semi-active scheme of the same stage has the same plant (residual damping) and
+        uses the same controller with its clipping law attached.
+        """
+        out = []
+        guess, prev_sf = 0.1, None      # near the optimum of the default weights at SF 0.3
+        bases: dict[float, Any] = {}
+        for k in keys:
+            ds: StudyDesign = k.setup
+            sf, tr = k.sf, k.tr_s
+            plant = ControlPlant.from_vehicle(k.vehicle, active_scheme(k.stage), tr,
+                                              carbody=ds.carbody)
+            t0 = time.perf_counter()
+            if k.controller == "lqg":
+                c = design_lqg(plant, sf, k.fs_hz, ds.lqg)
+            else:
+                if tr not in bases:
+                    bases[tr] = generalised_plant(plant, 1.0, ds.weights)
+                if prev_sf is not None:
+                    guess *= (sf / prev_sf) ** 0.4
+                c = design_hinf(plant, sf, k.fs_hz, ds.weights, ds.hinf, guess, bases[tr])
+                guess, prev_sf = c.info["gamma_opt"], sf
+            out.append(replace(c, info={**c.info, "design_time_s": time.perf_counter() - t0}))
+        return out
+
+    def batch(self, case: Case) -> Hashable | None:
+        # one batched nonlinear loop per stage: the per-step cost is paid once for the batch
+        return ("semi-active", case.scheme.stage) if case.scheme.semi_active else None
+
+    def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
+        if len(cases) == 1 and cases[0].kind == "passive":
+            return [self.passive_record(cases[0].setup)]
+        return self.run_sim_group(cases, designs)
+
+    def run_sim_group(self, cases: Sequence[Case],
+                      controllers: Sequence[ControllerMatrices]) -> list[dict[str, Any]]:
+        """Simulate cases (one batch) and return their metric records, in order."""
+        v, w = self.vehicle, self.w
+        setup: StudySetup = cases[0].setup
+        carbody = setup.design.carbody
+        runs = []
+        plants: dict[tuple, ControlPlant] = {}
+        for case, ctrl in zip(cases, controllers):
+            key = (case.scheme.name, case.tr_s)
+            if key not in plants:
+                plants[key] = ControlPlant.from_vehicle(v, case.scheme.name, case.tr_s,
+                                                        carbody=carbody)
+            plant = plants[key]
+            law = (SemiActiveLaw.from_mechatronic(v.mechatronic, setup.semi_active_lag)
+                   if plant.semi_active is not None else None)
+            runs.append(ClosedLoopCase(plant, ctrl.with_semi_active(law)))
+        out = []
+        names = ["acc_front", "acc_centre", "acc_rear"]
+        for d in ("s1", "s2", "p1", "p2", "p3", "p4"):
+            names += [f"force_{d}", f"vrel_{d}"]
+        for run, res in zip(runs, iter_closed_loop(runs, w[:4], w[4:], setup.fs_hz,
+                                                   setup.lead_in_s, outputs=names,
+                                                   strict=False)):
+            rec = metrics(res, run.plant.devices)
+            info = run.controller.info
+            rec["design"] = {k: info[k] for k in (
+                "gamma_opt", "gamma", "peak", "order", "full_order", "controller_stable",
+                "spectral_radius", "riccati_residual_lqr", "riccati_residual_kf",
+                "design_time_s", "sb10ad_calls") if k in info}
+            rec["wall_time_s"] = float(res.metadata["wall_time_s"])
+            out.append(rec)
+        return out
+
+    def passive_record(self, setup: StudySetup) -> dict[str, Any]:
+        """Metrics of the passive car on the same inputs."""
+        from ..ninedof.run import simulate_passive
+
+        res = simulate_passive(self.vehicle, self.w[:4], self.w[4:], setup.fs_hz,
+                               setup.lead_in_s, carbody=setup.design.carbody)
+        return metrics(res, ())
 
 
 def metrics(result: SimulationResult, devices: tuple[str, ...]) -> dict[str, Any]:
@@ -114,53 +214,6 @@ def metrics(result: SimulationResult, devices: tuple[str, ...]) -> dict[str, Any
         out["non_dissipative_fraction"] = non_dissipative_fraction(
             forces, np.vstack([result[f"vrel_{d}"][keep] for d in devices]))
     return out
-
-
-def run_sim_group(cases: list[dict[str, Any]],
-                  controllers: list[ControllerMatrices]) -> list[dict[str, Any]]:
-    """Simulate cases (one batch) and return their metric records, in order.
-
-    Each case dict has ``scheme``, ``controller``, ``sf``, ``tr_s``, ``fs_hz``,
-    ``lead_in_s``; ``controllers`` holds the matching designs (semi-active law attached).
-    """
-    v, w = _vehicle(), _STATE["w"]
-    runs = []
-    plants: dict[tuple, ControlPlant] = {}
-    for case, ctrl in zip(cases, controllers):
-        key = (case["scheme"], case["tr_s"])
-        if key not in plants:
-            plants[key] = ControlPlant.from_vehicle(v, case["scheme"], case["tr_s"],
-                                                    carbody=_STATE.get("carbody", "beam"))
-        plant = plants[key]
-        law = (SemiActiveLaw.from_mechatronic(v.mechatronic, case.get("semi_active_lag",
-                                                                      "coefficient"))
-               if plant.semi_active is not None else None)
-        runs.append(ClosedLoopCase(plant, ctrl.with_semi_active(law)))
-    out = []
-    fs, lead = cases[0]["fs_hz"], cases[0]["lead_in_s"]
-    names = ["acc_front", "acc_centre", "acc_rear"]
-    for d in ("s1", "s2", "p1", "p2", "p3", "p4"):
-        names += [f"force_{d}", f"vrel_{d}"]
-    for case, run, res in zip(cases, runs, iter_closed_loop(runs, w[:4], w[4:], fs, lead,
-                                                            outputs=names, strict=False)):
-        rec = metrics(res, run.plant.devices)
-        info = run.controller.info
-        rec["design"] = {k: info[k] for k in (
-            "gamma_opt", "gamma", "peak", "order", "full_order", "controller_stable",
-            "spectral_radius", "riccati_residual_lqr", "riccati_residual_kf", "design_time_s",
-            "sb10ad_calls") if k in info}
-        rec["wall_time_s"] = float(res.metadata["wall_time_s"])
-        out.append(rec)
-    return out
-
-
-def passive_record(w: np.ndarray, fs_hz: float, lead_in_s: float) -> dict[str, Any]:
-    """Metrics of the passive car on the same inputs."""
-    from ..ninedof.run import simulate_passive
-
-    res = simulate_passive(_vehicle(), w[:4], w[4:], fs_hz, lead_in_s,
-                           carbody=_STATE.get("carbody", "beam"))
-    return metrics(res, ())
 
 
 def sf_levels(lo: float, hi: float, n: int = 10) -> list[float]:

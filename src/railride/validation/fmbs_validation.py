@@ -17,9 +17,14 @@ built-in vehicle and default track:
 4. robustness: H-infinity and LQG designs on the nominal 9-DOF model, run in the 3-D model
    with the car-body mass and the suspension stiffness/damping off by +-20 %.
 
-All 3-D cases run in a process pool (or on a Dask cluster) through
-:func:`railride.validation.sweep.run_cases`; each finished case is stored under
-``<out>/cases`` so an interrupted run resumes.
+The validation is a configuration of the studies engine (:mod:`railride.validation.engine`):
+every 3-D run and every 9-DOF run is a frozen :class:`~railride.validation.engine.Case`
+(vehicle, scheme, :class:`~railride.validation._fmbs_setup.ValidationSetup`, the key of its
+controller design), :class:`~railride.validation._fmbs_cases.ValidationRunner` designs and
+simulates them through :func:`railride.validation.runner.run_cases`, in a process pool or
+on a Dask cluster; the designs are made once (the process's
+:data:`~railride.validation.engine.DESIGNS` cache) before the runs that need them, and each
+finished case is stored under ``<out>/cases`` so an interrupted run resumes.
 """
 
 from __future__ import annotations
@@ -31,18 +36,18 @@ from typing import Any
 
 import numpy as np
 
-from ..control import ControlPlant, Controller
-from ..control.controller import spectral_radius
-from ..control.plant import stage_of
 from ..control.weights import TABLE2_LEVEL
 from ..errors import InputError
 from ..results import package_versions, write_json_atomic
-from ..schemes import LEAD_IN_S, REPORT_POSITIONS as POSITIONS, SUSPENSION_FORMULATIONS
+from ..schemes import (LEAD_IN_S, REPORT_POSITIONS as POSITIONS, SUSPENSION_FORMULATIONS,
+                       scheme as scheme_of)
 from ..vehicle import Vehicle
 from . import _fmbs_cases as work
 from .agreement import compare_spectra
+from .engine import DESIGNS, Case, CaseStore, Variant, make_options
 from .model_match import add_matched, model_differences
-from .sweep import CaseStore, run_cases
+from ._fmbs_setup import design_carbody
+from .runner import run_cases
 
 VALIDATION_TAG = "fmbs-validation-v5"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
@@ -142,134 +147,42 @@ class ValidationConfig:
         return cls(**base)
 
 
-@dataclass(frozen=True)
-class SchemeController:
-    """A mechatronic scheme's controller designed as the validation designs it.
+def _cases(cfg: ValidationConfig, vehicle: Vehicle,
+           setup: work.ValidationSetup) -> list[Case]:
+    """The validation's cases: 3-D runs (speed sweep, controller off, robustness), then the
+    9-DOF runs (beam model at every speed, the FE-matched one at the design speed)."""
+    design = setup.design()
 
-    Attributes
-    ----------
-    scheme : ``active-secondary``, ``semi-active-secondary``, ``active-primary`` or
-        ``semi-active-primary``
-    matrices : the discrete controller (with the scheme's semi-active law, if any)
-    actuators : its force input for the 3-D model (:class:`railride.fmbs.ActuatorInput`)
-    record : design settings and figures (controller, SF, design model and speed, rate,
-        track, gamma, order, spectral radius on the design-model plant)
-    """
+    def case(kind: str, scheme: str, controller: str | None, sf: float | None,
+             speed: float, variant: Variant | None = None, **options: Any) -> Case:
+        key = (work.design_key(vehicle, design, scheme, controller, sf, cfg.fs_hz)
+               if controller in ("hinf", "lqg") and scheme != "passive" else None)
+        return Case(VALIDATION_TAG, kind, vehicle, scheme_of(scheme), setup, controller, sf,
+                    speed, variant=variant, design=key, options=make_options(**options))
 
-    scheme: str
-    matrices: Any
-    actuators: Any
-    record: dict[str, Any]
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"scheme": self.scheme, **self.record}
-
-
-def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "hinf",
-                             sf: float = 1.0, track_spec: dict[str, Any] | None = None,
-                             design_speed_kmh: float = ValidationConfig.speed_kmh,
-                             fs_hz: float = ValidationConfig.fs_hz,
-                             design_model: str = "fe",
-                             actuator_f_high_hz: float = ValidationConfig.actuator_f_high_hz,
-                             lead_in_s: float = ValidationConfig.lead_in_s,
-                             actuator_level_per_n: float = TABLE2_LEVEL,
-                             flexible: bool = True,
-                             carbody_formulation: str = "constant-mass"
-                             ) -> SchemeController:
-    """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
-
-    The design runs on the simplified model (``design_model`` ``"fe"``, the FE-matched one
-    and the validation's choice for the flexible car; ``"rigid"``; or ``"beam"``) or on the
-    reduced linearised 3-D vehicle (``"3d"``, with the car body ``flexible`` and the
-    ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights are fitted to the wheel inputs of a
-    100 s record of ``track_spec`` (``{"psd", "seed", "band_m"}`` or ``{"file"}``, default
-    the validation's FRA 5, seed 1, 1-150 m), LQG's process noise to the same. Designs are
-    cached per process.
-
-    Raises
-    ------
-    InputError
-        Unknown scheme, controller or design model; a design that fails
-        (:class:`railride.control.controller.DesignError`).
-    """
-    from ..fmbs import ActuatorInput
-
-    if scheme not in work.MECHATRONIC:
-        raise InputError(f"scheme {scheme!r}: expected one of {', '.join(work.MECHATRONIC)}")
-    if controller not in ("hinf", "lqg"):
-        raise InputError(f"controller {controller!r}: expected hinf or lqg")
-    if design_model not in ("beam", "fe", "rigid", "3d"):
-        raise InputError(f"design model {design_model!r}: expected beam, fe, rigid or 3d")
-    if not (np.isfinite(sf) and sf > 0):
-        raise InputError(f"scaling factor SF = {sf!r}: expected a positive number")
-    track = track_spec or {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
-    common = {"vehicle": vehicle.to_dict(), "track": track, "lead_in_s": float(lead_in_s),
-              "fs_hz": float(fs_hz), "design_speed_kmh": float(design_speed_kmh),
-              "actuator_f_high_hz": float(actuator_f_high_hz),
-              "actuator_level_per_n": float(actuator_level_per_n), "design_model": design_model,
-              "flexible": bool(flexible), "carbody_formulation": carbody_formulation}
-    try:
-        ctrl = work.design(common, scheme, controller, float(sf))
-    except (ValueError, np.linalg.LinAlgError) as exc:
-        raise InputError(f"{controller} design of {scheme}: {exc}".splitlines()[0]) from None
-    record = {"controller": controller, "sf": float(sf), "design_model": design_model,
-              "design_speed_kmh": float(design_speed_kmh), "fs_hz": float(fs_hz),
-              "track": track, "design_record_s": work.DESIGN_RECORD_S,
-              "actuator_f_high_hz": float(actuator_f_high_hz),
-              "actuator_level_per_n": float(actuator_level_per_n),
-              "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
-              "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
-                                                   "plant_reduction") if k in ctrl.info},
-              "ninedof_spectral_radius": _design_model_spectral_radius(vehicle, scheme,
-                                                                       common, ctrl)}
-    return SchemeController(scheme, ctrl, ActuatorInput(Controller(ctrl), stage_of(scheme)),
-                            record)
-
-
-def _design_model_spectral_radius(vehicle: Vehicle, scheme: str, common: dict[str, Any],
-                                  ctrl: Any) -> float:
-    """Largest |eigenvalue| of the sampled loop of ``ctrl`` on the 9-DOF model of its
-    design model (the matched one for ``"3d"``; < 1: stable)."""
-    plant = ControlPlant.from_vehicle(vehicle, f"active-{stage_of(scheme)}",
-                                      carbody=work.ninedof_carbody(common))
-    return float(spectral_radius(plant.discretise(ctrl.dt_s), ctrl))
-
-
-def design_carbody(design_model: str, flexible: bool) -> str:
-    """Car body of the design model: ``"matched"`` is the simplified model of the same
-    vehicle as the 3-D one (``"fe"`` for the flexible car body, ``"rigid"`` for the rigid
-    one); any other name stands for itself."""
-    if design_model == "matched":
-        return "fe" if flexible else "rigid"
-    return design_model
-
-
-def _cases(cfg: ValidationConfig, common: dict) -> list[dict[str, Any]]:
+    speeds = sorted(set(cfg.speeds_kmh) | {cfg.speed_kmh})
     out = []
-    for speed in sorted(set(cfg.speeds_kmh) | {cfg.speed_kmh}):
+    for speed in speeds:
         for scheme in work.SCHEMES:
-            out.append({"common": common, "kind": "speed", "scheme": scheme,
-                        "controller": "hinf", "sf": cfg.hinf_sf, "speed_kmh": speed,
-                        "history": speed == cfg.speed_kmh})
+            out.append(case("speed", scheme, "hinf", cfg.hinf_sf, speed,
+                            history=speed == cfg.speed_kmh))
     for scheme in ("active-secondary", "active-primary"):   # controller off: residual damping
-        out.append({"common": common, "kind": "baseline", "scheme": scheme,
-                    "controller": "zero", "sf": None, "speed_kmh": cfg.speed_kmh})
+        out.append(case("baseline", scheme, "zero", None, cfg.speed_kmh))
     for name, mass, susp in cfg.robustness:
+        variant = Variant(name, mass, susp)
         for controller, sf in (("hinf", cfg.hinf_sf), ("lqg", cfg.lqg_sf)):
             for scheme in cfg.robustness_schemes:
-                out.append({"common": common, "kind": "robustness", "variant_name": name,
-                            "variant": {"carbody_mass": mass, "suspension": susp},
-                            "scheme": scheme, "controller": controller, "sf": sf,
-                            "speed_kmh": cfg.speed_kmh})
-        out.append({"common": common, "kind": "robustness", "variant_name": name,
-                    "variant": {"carbody_mass": mass, "suspension": susp},
-                    "scheme": "passive", "controller": None, "sf": None,
-                    "speed_kmh": cfg.speed_kmh})
-    for controller, sf in (("lqg", cfg.lqg_sf),):   # nominal LQG row of the robustness table
-        for scheme in cfg.robustness_schemes:
-            out.append({"common": common, "kind": "robustness", "variant_name": "nominal",
-                        "variant": {}, "scheme": scheme, "controller": controller, "sf": sf,
-                        "speed_kmh": cfg.speed_kmh})
+                out.append(case("robustness", scheme, controller, sf, cfg.speed_kmh, variant))
+        out.append(case("robustness", "passive", None, None, cfg.speed_kmh, variant))
+    for scheme in cfg.robustness_schemes:   # nominal LQG row of the robustness table
+        out.append(case("robustness", scheme, "lqg", cfg.lqg_sf, cfg.speed_kmh,
+                        Variant("nominal")))
+    matched = "fe" if cfg.flexible else "rigid"
+    for carbody, at in [("beam", s) for s in speeds] + [(matched, cfg.speed_kmh)]:
+        for scheme in work.SCHEMES:
+            history = carbody == "beam" and at == cfg.speed_kmh
+            out.append(case("ninedof", scheme, "hinf", cfg.hinf_sf, at, carbody=carbody,
+                            history=history))
     return out
 
 
@@ -292,39 +205,41 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     t_start = time.perf_counter()
     out = Path(out_dir)
     cfg = config
-    common = {"vehicle": vehicle.to_dict(), "track": track_spec, "lead_in_s": cfg.lead_in_s,
-              "duration_s": cfg.duration_s, "fs_hz": cfg.fs_hz, "fmbs_step_s": cfg.fmbs_step_s,
-              "flexible": cfg.flexible, "design_speed_kmh": cfg.speed_kmh,
-              "actuator_f_high_hz": cfg.actuator_f_high_hz,
-              "actuator_level_per_n": cfg.actuator_level_per_n,
-              "design_model": cfg.design_carbody,
-              "carbody_formulation": cfg.carbody_formulation,
-              "suspension_formulation": cfg.suspension_formulation}
+    setup = work.ValidationSetup(
+        work.TrackSpec.from_dict(track_spec), lead_in_s=cfg.lead_in_s,
+        duration_s=cfg.duration_s, fs_hz=cfg.fs_hz, fmbs_step_s=cfg.fmbs_step_s,
+        flexible=cfg.flexible, design_speed_kmh=cfg.speed_kmh,
+        actuator_f_high_hz=cfg.actuator_f_high_hz,
+        actuator_level_per_n=cfg.actuator_level_per_n, design_model=cfg.design_carbody,
+        carbody_formulation=cfg.carbody_formulation,
+        suspension_formulation=cfg.suspension_formulation)
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
         modal_basis(vehicle)
         for _, mass, susp in cfg.robustness:
             modal_basis(work.vehicle_variant(vehicle, mass, susp))
-    cases = _cases(cfg, common)
-    store = CaseStore(out / "cases", VALIDATION_TAG)
-    n_todo = sum(store.get(c) is None for c in cases)
-    records = run_cases(work.run_fmbs_case, cases, store, workers=cfg.workers,
-                        scheduler=cfg.scheduler, progress=progress, desc="3-D runs")
-    ninedof = {}
-    for speed in sorted(set(cfg.speeds_kmh) | {cfg.speed_kmh}):
-        ninedof[speed] = work.run_ninedof_cases(common, speed, work.SCHEMES, "hinf",
-                                                cfg.hinf_sf, speed == cfg.speed_kmh)
+    cases = _cases(cfg, vehicle, setup)
+    stats: dict[str, Any] = {}
+    records = run_cases(cases, work.ValidationRunner(), CaseStore(out / "cases"),
+                        workers=cfg.workers, scheduler=cfg.scheduler, designs=DESIGNS,
+                        progress=progress, desc="runs", stats=stats)
     matched = "fe" if cfg.flexible else "rigid"
-    ninedof_fe = work.run_ninedof_cases(common, cfg.speed_kmh, work.SCHEMES, "hinf",
-                                        cfg.hinf_sf, False, carbody=matched)
+    ninedof: dict[float, dict[str, dict]] = {}
+    ninedof_fe: dict[str, dict] = {}
+    for c, r in zip(cases, records):
+        if c.kind == "ninedof":
+            if c.option("carbody") == "beam":
+                ninedof.setdefault(c.speed_kmh, {})[c.scheme.name] = r
+            else:
+                ninedof_fe[c.scheme.name] = r
     result = _assemble(cfg, cases, records, ninedof)
     add_matched(result, ninedof_fe, matched)
     result["model_differences"] = model_differences(vehicle, cfg.flexible)
     result["metadata"] = {
         "validation": VALIDATION_TAG, "vehicle": vehicle.name, "vehicle_source": vehicle.source,
         "track": track_spec, "config": asdict(cfg), "cases_total": len(cases),
-        "cases_computed": n_todo,
+        "cases_computed": stats["cases_computed"],
         "wall_time_s": time.perf_counter() - t_start, "versions": package_versions()}
     from ._fmbs_report import write_report
 
@@ -333,11 +248,11 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     return result
 
 
-def _assemble(cfg: ValidationConfig, cases: list[dict], records: list[dict],
+def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
               ninedof: dict[float, dict[str, dict]]) -> dict[str, Any]:
     speed = cfg.speed_kmh
-    fmbs_at = {c["scheme"]: r for c, r in zip(cases, records)
-               if c["kind"] == "speed" and c["speed_kmh"] == speed}
+    fmbs_at = {c.scheme.name: r for c, r in zip(cases, records)
+               if c.kind == "speed" and c.speed_kmh == speed}
     nd_at = ninedof[speed]
     agreement = {}
     pf, pn = fmbs_at["passive"]["psd"], nd_at["passive"]["psd"]
@@ -347,18 +262,18 @@ def _assemble(cfg: ValidationConfig, cases: list[dict], records: list[dict],
             f, pn["f_hz"], pn[pos])).to_dict()
     sweep = []
     for c, r in zip(cases, records):
-        if c["kind"] == "speed":
-            nd = ninedof[c["speed_kmh"]][c["scheme"]]
-            sweep.append({"speed_kmh": c["speed_kmh"], "scheme": c["scheme"],
+        if c.kind == "speed":
+            nd = ninedof[c.speed_kmh][c.scheme.name]
+            sweep.append({"speed_kmh": c.speed_kmh, "scheme": c.scheme.name,
                           "fmbs_rms_wk": r.get("rms_wk"), "ninedof_rms_wk": nd["rms_wk"],
                           "failed": r.get("failed"), "lateral": r.get("lateral")})
-    robust = [{"variant": c["variant_name"], "scheme": c["scheme"],
-               "controller": c["controller"], "rms_wk": r.get("rms_wk"),
+    robust = [{"variant": c.variant.name, "scheme": c.scheme.name,
+               "controller": c.controller, "rms_wk": r.get("rms_wk"),
                "failed": r.get("failed"),
                "stability": r.get("stability"),
                "ninedof_rms_wk": r.get("ninedof_rms_wk"),
                "finite": r.get("finite"), "lateral": r.get("lateral")}
-              for c, r in zip(cases, records) if c["kind"] == "robustness"]
+              for c, r in zip(cases, records) if c.kind == "robustness"]
     robust += [{"variant": "nominal", "scheme": s, "controller": "hinf",
                 "rms_wk": fmbs_at[s].get("rms_wk"), "failed": fmbs_at[s].get("failed"),
                 "stability": fmbs_at[s].get("stability"),
@@ -377,8 +292,8 @@ def _assemble(cfg: ValidationConfig, cases: list[dict], records: list[dict],
                 out[k] = rec[k]
         return out
 
-    baseline = {stage_of(c["scheme"]): {"rms_wk": r.get("rms_wk"), "failed": r.get("failed")}
-                for c, r in zip(cases, records) if c["kind"] == "baseline"}
+    baseline = {c.scheme.stage: {"rms_wk": r.get("rms_wk"), "failed": r.get("failed")}
+                for c, r in zip(cases, records) if c.kind == "baseline"}
     return {
         "speed_kmh": speed,
         "controllers": {"design_model": cfg.design_carbody,

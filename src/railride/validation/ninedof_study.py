@@ -17,13 +17,16 @@ SF_Hinf = 1 change the Wk RMS by the seed's Table 2 ratios
 puts the active-secondary peak force near 10 kN instead (seed Fig. 14 at level 6). The
 seed's SF ranges are kept for both controllers.
 
-Every finished case is stored at once as one JSON file keyed by a hash of all its inputs
-(vehicle, track, speed, duration, rate, scheme, controller, SF, T_r, weights, settings) in
-``<out>/cases`` (:class:`railride.validation.sweep.CaseStore`), so an interrupted study
-resumes and a repeated one recomputes nothing. Designs run first (chained along SF, so each
-gamma bisection starts next to its answer), then the simulations: the semi-active cases of
-a stage in one batched nonlinear loop, the full-active ones as linear modal runs. With
-``jobs > 1`` both phases use a process pool.
+The study is a configuration of the studies engine (:mod:`railride.validation.engine`):
+every case (the passive car, each SF case, each response-time case) is a frozen
+:class:`~railride.validation.engine.Case` carrying the vehicle, the scheme, the study's
+settings and the key of its controller design, and :class:`~railride.validation._study_work.StudyRunner`
+designs and simulates them through :func:`railride.validation.runner.run_cases`. Every
+finished case is stored at once in ``<out>/cases`` under a hash of all its inputs, so an
+interrupted study resumes and a repeated one recomputes nothing. Designs run first (chained
+along SF, so each gamma bisection starts next to its answer), then the simulations: the
+semi-active cases of a stage in one batched nonlinear loop, the full-active ones as linear
+modal runs. With ``jobs > 1`` both phases use the engine's process pool.
 """
 
 from __future__ import annotations
@@ -31,25 +34,23 @@ from __future__ import annotations
 import hashlib
 import os
 import time
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 from ..control import (ActuatorWeight, HinfSettings, HinfWeights, LqgSettings,
                        track_weights_from_inputs)
-from ..control._threads import blas_threads
 from ..errors import InputError
 from ..results import package_versions
-from ..schemes import LEAD_IN_S, stage_of
+from ..schemes import LEAD_IN_S, PASSIVE, scheme as scheme_of
 from ..track import Irregularity, wheel_inputs
 from ..vehicle import Vehicle
 from . import _study_work as work
 from ._study_report import summary_json  # noqa: F401 (the --json summary, imported from here)
-from .sweep import CaseStore
+from .engine import Case, CaseStore, DesignKey, make_options
+from .runner import run_cases
 
 STUDY_TAG = "railride-ninedof-study-v1"
 #: Quadrant order of the seed's Figs. 10-11: top left, top right, bottom left, bottom right.
@@ -133,20 +134,28 @@ def _fingerprint(irr: Irregularity) -> str:
     return h.hexdigest()[:20]
 
 
-def _cases(cfg: StudyConfig) -> list[dict[str, Any]]:
-    """Case descriptions (without the common part), SF sweeps then response times."""
+def _cases(vehicle: Vehicle, cfg: StudyConfig, setup: work.StudySetup) -> list[Case]:
+    """The study's cases: SF sweeps, then response times (the passive car apart)."""
+    def case(kind: str, scheme: str, controller: str, sf: float, tr_s: float,
+             design_tr_s: float, sf_level: int | None) -> Case:
+        sch = scheme_of(scheme)
+        key = DesignKey(vehicle, sch.stage, controller, sf, design_tr_s, cfg.fs_hz,
+                        setup.design)
+        return Case(STUDY_TAG, kind, vehicle, sch, setup, controller=controller, sf=sf,
+                    speed_kmh=cfg.speed_kmh, tr_s=tr_s, design=key,
+                    options=make_options(sf_level=sf_level))
+
     out = []
     for controller in CONTROLLERS:
         for level, sf in enumerate(cfg.levels(controller), start=1):
             for scheme in SCHEMES:
-                out.append({"kind": "sf", "scheme": scheme, "controller": controller,
-                            "sf": work.round_key(sf), "sf_level": level, "tr_s": 0.010})
+                out.append(case("sf", scheme, controller, work.round_key(sf), 0.010, 0.010,
+                                level))
     for tr in work.tr_list_s(cfg.response_times_ms):
         for scheme in SCHEMES:
-            out.append({"kind": "tr", "scheme": scheme, "controller": "hinf",
-                        "sf": work.round_key(cfg.response_time_sf), "sf_level": None,
-                        "tr_s": work.round_key(tr),
-                        "design_tr_s": work.round_key(tr if cfg.redesign_for_tr else 0.010)})
+            tr_s = work.round_key(tr)
+            out.append(case("tr", scheme, "hinf", work.round_key(cfg.response_time_sf), tr_s,
+                            work.round_key(tr if cfg.redesign_for_tr else 0.010), None))
     return out
 
 
@@ -190,38 +199,28 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
     qz, qv = track_w.psd_at(1.0)
     lqg = LqgSettings(process_noise_z=qz, process_noise_v=qv,
                       measurement_noise=cfg.measurement_noise)
-    common = {"vehicle": vehicle.to_dict(), "track": _fingerprint(irregularity),
-              "speed_kmh": cfg.speed_kmh, "duration_s": cfg.duration_s,
-              "lead_in_s": cfg.lead_in_s, "fs_hz": cfg.fs_hz, "lqg": asdict(lqg),
-              "hinf": asdict(cfg.hinf), "weights": weights.to_dict(),
-              "semi_active_lag": cfg.semi_active_lag, "carbody": cfg.carbody}
-    store = CaseStore(out / "cases", STUDY_TAG)
-    specs = _cases(cfg)
-    keyed = [{"common": common, **s} for s in specs]
-    records: list[dict | None] = [store.get(k) for k in keyed]
-    pas_key = {"common": common, "kind": "passive"}
-    passive = store.get(pas_key)
-    todo = [i for i, r in enumerate(records) if r is None]
-    vdict = vehicle.to_dict()
-    timing = {"design_s": 0.0, "simulation_s": 0.0, "compute_s": 0.0}
-    with blas_threads(1):
-        work.init_worker(vdict, w, cfg.carbody)  # this process works too (jobs = 1, passive)
-        if passive is None:
-            passive = work.passive_record(w, cfg.fs_hz, cfg.lead_in_s)
-            store.put(pas_key, passive)
-        if todo:
-            t0 = time.perf_counter()
-            _compute(todo, specs, keyed, records, cfg, lqg, weights, store, vdict, w,
-                     progress, timing)
-            timing["compute_s"] = time.perf_counter() - t0
-            timing["simulation_s"] = timing["compute_s"] - timing["design_s"]
+    setup = work.StudySetup(_fingerprint(irregularity), cfg.speed_kmh, cfg.duration_s,
+                            cfg.lead_in_s, cfg.fs_hz, cfg.semi_active_lag,
+                            work.StudyDesign(lqg, cfg.hinf, weights, cfg.carbody))
+    store = CaseStore(out / "cases")
+    passive_case = Case(STUDY_TAG, "passive", vehicle, PASSIVE, setup,
+                        speed_kmh=cfg.speed_kmh)
+    specs = _cases(vehicle, cfg, setup)
+    passive_stored = store.get(passive_case) is not None
+    stats: dict[str, Any] = {}
+    passive, *records = run_cases([passive_case] + specs, work.StudyRunner(vehicle, w), store,
+                                  workers=cfg.jobs, progress=progress, desc="cases",
+                                  stats=stats)
+    n_computed = stats["cases_computed"] - (0 if passive_stored else 1)
+    timing = {"design_s": stats["design_s"], "compute_s": stats["compute_s"],
+              "simulation_s": stats["compute_s"] - stats["design_s"]}
     result = _assemble(specs, records, passive, cfg, weights)
     result["track_input_psd"] = _input_psd(wi.displacement, wi.velocity, cfg.fs_hz)
     result["metadata"] = {
         "study": STUDY_TAG, "vehicle": vehicle.name, "vehicle_source": vehicle.source,
         "track": track_spec or {"source": irregularity.source},
-        "track_fingerprint": common["track"], "config": _jsonable(asdict(cfg)),
-        "lqg": asdict(lqg), "cases_computed": len(todo), "cases_total": len(specs),
+        "track_fingerprint": setup.track, "config": _jsonable(asdict(cfg)),
+        "lqg": asdict(lqg), "cases_computed": n_computed, "cases_total": len(specs),
         "wall_time_s": time.perf_counter() - t_start, **timing,
         "versions": package_versions(),
     }
@@ -250,130 +249,19 @@ def _jsonable(d: Any) -> Any:
     return d
 
 
-def _stage(spec: dict) -> str:
-    return stage_of(spec["scheme"])
-
-
-def _compute(todo: list[int], specs: list[dict], keyed: list[dict], records: list,
-             cfg: StudyConfig, lqg: LqgSettings, weights: HinfWeights, store: CaseStore,
-             vdict: dict, w: np.ndarray, progress: bool, timing: dict) -> None:
-    """Design and simulate the missing cases, storing each record as soon as it is known.
-
-    Designs: one chain per stage and controller, ordered by (design T_r, SF), so each gamma
-    bisection starts from its neighbour's optimum. Simulations: the semi-active cases of a
-    stage in one batched nonlinear loop (the per-step cost is paid once for the batch; one
-    batch per stage keeps its matrices in cache), the full-active ones one by one (linear,
-    modal). With ``jobs > 1`` one process pool runs both, and a simulation starts as soon as
-    the designs it needs are done.
-    """
-    t0 = time.perf_counter()
-    needed: dict[tuple[str, str], set] = {}
-    for i in todo:
-        s = specs[i]
-        needed.setdefault((_stage(s), s["controller"]), set()).add(
-            (s["sf"], s.get("design_tr_s", s["tr_s"])))
-    chains = [work.DesignJob(stage, ctrl, tuple(sorted(pts, key=lambda p: (p[1], p[0]))),
-                             cfg.fs_hz, lqg, cfg.hinf, weights)
-              for (stage, ctrl), pts in sorted(needed.items())]
-    chains.sort(key=lambda j: (j.controller != "hinf", j.stage != "primary"))  # long first
-    groups: list[list[int]] = []
-    for stage in ("secondary", "primary"):
-        semi = [i for i in todo if specs[i]["scheme"] == f"semi-active-{stage}"]
-        if semi:
-            groups.append(semi)
-    groups += [[i] for i in todo if specs[i]["scheme"].startswith("active")]
-    designs: dict[tuple, Any] = {}
-    done_chains: set[tuple[str, str]] = set()
-
-    def register(job: work.DesignJob, result: list) -> None:
-        for (sf, tr), c in result:
-            designs[(job.stage, job.controller, sf, tr)] = c
-        done_chains.add((job.stage, job.controller))
-        dbar.update(len(job.points))
-        if len(done_chains) == len(chains):
-            timing["design_s"] = time.perf_counter() - t0
-
-    def ready(idx: list[int]) -> bool:
-        return all((_stage(specs[i]), specs[i]["controller"]) in done_chains for i in idx)
-
-    def task(idx: list[int]):
-        cases, ctrls = [], []
-        for i in idx:
-            s = specs[i]
-            cases.append({**s, "fs_hz": cfg.fs_hz, "lead_in_s": cfg.lead_in_s,
-                          "semi_active_lag": cfg.semi_active_lag, "carbody": cfg.carbody})
-            ctrls.append(designs[(_stage(s), s["controller"], s["sf"],
-                                  s.get("design_tr_s", s["tr_s"]))])
-        return cases, ctrls
-
-    def finish(idx: list[int], recs: list[dict]) -> None:
-        for i, r in zip(idx, recs):
-            records[i] = r
-            store.put(keyed[i], r)
-        cbar.update(len(idx))
-
-    dbar = tqdm(total=sum(len(j.points) for j in chains), desc="designs", unit="design",
-                disable=not progress)
-    cbar = tqdm(total=len(specs), initial=len(specs) - len(todo), desc="cases", unit="case",
-                disable=not progress)
-    try:
-        if cfg.jobs <= 1:
-            for job in chains:
-                register(job, work.run_design_job(job))
-            for idx in groups:
-                finish(idx, work.run_sim_group(*task(idx)))
-            return
-        with ProcessPoolExecutor(max_workers=cfg.jobs, initializer=work.init_worker,
-                                 initargs=(vdict, w, cfg.carbody)) as pool:
-            # At most `jobs` tasks in flight, so a batch that becomes ready is not queued
-            # behind dozens of short runs: semi-active batches (long) go first.
-            futs: dict = {}
-            queue: list[tuple[str, Any]] = [("design", j) for j in chains]
-            waiting = list(groups)
-            while queue or futs or waiting:
-                later = []
-                for idx in waiting:
-                    if ready(idx):
-                        queue.append(("sim", idx))
-                    else:
-                        later.append(idx)
-                waiting = later
-                queue.sort(key=lambda t: (t[0] != "design",
-                                          t[0] == "sim" and len(t[1]) == 1))
-                while queue and len(futs) < cfg.jobs:
-                    kind, item = queue.pop(0)
-                    fn = work.run_design_job if kind == "design" else work.run_sim_group
-                    args = (item,) if kind == "design" else task(item)
-                    futs[pool.submit(fn, *args)] = (kind, item)
-                if not futs:  # pragma: no cover - nothing runnable: a design failed
-                    break
-                done, _ = wait(futs, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    kind, item = futs.pop(fut)
-                    if kind == "design":
-                        register(item, fut.result())
-                    else:
-                        finish(item, fut.result())
-    finally:
-        dbar.close()
-        cbar.close()
-
-
-def _assemble(specs: list[dict], records: list, passive: dict, cfg: StudyConfig,
+def _assemble(specs: list[Case], records: list, passive: dict, cfg: StudyConfig,
               weights: HinfWeights) -> dict[str, Any]:
     cases, tr_rows = [], []
     ref: dict[str, dict] = {}
     for s, r in zip(specs, records):
-        if r is None:  # pragma: no cover - only if a worker failed
-            continue
-        row = {"scheme": s["scheme"], "controller": s["controller"], "sf": s["sf"],
-               "sf_level": s["sf_level"], "tr_ms": round(1000 * s["tr_s"], 6), **r}
-        if s["kind"] == "sf":
+        row = {"scheme": s.scheme.name, "controller": s.controller, "sf": s.sf,
+               "sf_level": s.option("sf_level"), "tr_ms": round(1000 * s.tr_s, 6), **r}
+        if s.kind == "sf":
             cases.append(row)
         else:
             tr_rows.append(row)
-            if abs(s["tr_s"] - 0.010) < 1e-12:
-                ref[s["scheme"]] = r["rms_wk"]
+            if abs(s.tr_s - 0.010) < 1e-12:
+                ref[s.scheme.name] = r["rms_wk"]
     for row in tr_rows:
         base = ref.get(row["scheme"])
         row["change_vs_10ms"] = ({p: row["rms_wk"][p] / base[p] - 1.0 for p in base}

@@ -1,0 +1,122 @@
+"""A scheme's controller designed exactly as the 3-D validation designs it.
+
+:func:`design_scheme_controller` is the validation's design (the same
+:class:`~railride.validation.engine.DesignKey` and the process's
+:data:`~railride.validation.engine.DESIGNS` cache as
+:func:`railride.validation.fmbs_validation.run_validation`) for one scheme, with the force
+input for the 3-D model, for ``railride simulate`` and the tests.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..control import ControlPlant, Controller
+from ..control.controller import spectral_radius
+from ..control.weights import TABLE2_LEVEL
+from ..errors import InputError
+from ..schemes import stage_of
+from ..vehicle import Vehicle
+from . import _fmbs_cases as work
+from .engine import DESIGNS
+from .fmbs_validation import ValidationConfig
+
+
+@dataclass(frozen=True)
+class SchemeController:
+    """A mechatronic scheme's controller designed as the validation designs it.
+
+    Attributes
+    ----------
+    scheme : ``active-secondary``, ``semi-active-secondary``, ``active-primary`` or
+        ``semi-active-primary``
+    matrices : the discrete controller (with the scheme's semi-active law, if any)
+    actuators : its force input for the 3-D model (:class:`railride.fmbs.ActuatorInput`)
+    record : design settings and figures (controller, SF, design model and speed, rate,
+        track, gamma, order, spectral radius on the design-model plant)
+    """
+
+    scheme: str
+    matrices: Any
+    actuators: Any
+    record: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"scheme": self.scheme, **self.record}
+
+
+def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "hinf",
+                             sf: float = 1.0, track_spec: dict[str, Any] | None = None,
+                             design_speed_kmh: float = ValidationConfig.speed_kmh,
+                             fs_hz: float = ValidationConfig.fs_hz,
+                             design_model: str = "fe",
+                             actuator_f_high_hz: float = ValidationConfig.actuator_f_high_hz,
+                             lead_in_s: float = ValidationConfig.lead_in_s,
+                             actuator_level_per_n: float = TABLE2_LEVEL,
+                             flexible: bool = True,
+                             carbody_formulation: str = "constant-mass"
+                             ) -> SchemeController:
+    """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
+
+    The design runs on the simplified model (``design_model`` ``"fe"``, the FE-matched one
+    and the validation's choice for the flexible car; ``"rigid"``; or ``"beam"``) or on the
+    reduced linearised 3-D vehicle (``"3d"``, with the car body ``flexible`` and the
+    ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights are fitted to the wheel inputs of a
+    100 s record of ``track_spec`` (``{"psd", "seed", "band_m"}`` or ``{"file"}``, default
+    the validation's FRA 5, seed 1, 1-150 m), LQG's process noise to the same. Designs are
+    cached per process.
+
+    Raises
+    ------
+    InputError
+        Unknown scheme, controller or design model; a design that fails
+        (:class:`railride.control.controller.DesignError`).
+    """
+    from ..fmbs import ActuatorInput
+
+    if scheme not in work.MECHATRONIC:
+        raise InputError(f"scheme {scheme!r}: expected one of {', '.join(work.MECHATRONIC)}")
+    if controller not in ("hinf", "lqg"):
+        raise InputError(f"controller {controller!r}: expected hinf or lqg")
+    if design_model not in ("beam", "fe", "rigid", "3d"):
+        raise InputError(f"design model {design_model!r}: expected beam, fe, rigid or 3d")
+    if not (np.isfinite(sf) and sf > 0):
+        raise InputError(f"scaling factor SF = {sf!r}: expected a positive number")
+    track = track_spec or {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
+    design = work.ValidationSetup(
+        work.TrackSpec.from_dict(track), lead_in_s=float(lead_in_s),
+        fs_hz=float(fs_hz), flexible=bool(flexible), design_speed_kmh=float(design_speed_kmh),
+        actuator_f_high_hz=float(actuator_f_high_hz),
+        actuator_level_per_n=float(actuator_level_per_n), design_model=design_model,
+        carbody_formulation=carbody_formulation).design()
+    key = work.design_key(vehicle, design, scheme, controller, float(sf), float(fs_hz))
+    try:
+        if key not in DESIGNS:
+            DESIGNS.add([key], [work.make_design(key)])
+        ctrl = work.for_scheme(DESIGNS.get(key), vehicle, scheme)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise InputError(f"{controller} design of {scheme}: {exc}".splitlines()[0]) from None
+    record = {"controller": controller, "sf": float(sf), "design_model": design_model,
+              "design_speed_kmh": float(design_speed_kmh), "fs_hz": float(fs_hz),
+              "track": track, "design_record_s": work.DESIGN_RECORD_S,
+              "actuator_f_high_hz": float(actuator_f_high_hz),
+              "actuator_level_per_n": float(actuator_level_per_n),
+              "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
+              "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
+                                                   "plant_reduction") if k in ctrl.info},
+              "ninedof_spectral_radius": _design_model_spectral_radius(
+                  vehicle, scheme, work.ninedof_carbody(design_model, flexible), ctrl)}
+    return SchemeController(scheme, ctrl, ActuatorInput(Controller(ctrl), stage_of(scheme)),
+                            record)
+
+
+def _design_model_spectral_radius(vehicle: Vehicle, scheme: str, carbody: str,
+                                  ctrl: Any) -> float:
+    """Largest |eigenvalue| of the sampled loop of ``ctrl`` on the 9-DOF model ``carbody``
+    standing for its design model (the matched one for ``"3d"``; < 1: stable)."""
+    plant = ControlPlant.from_vehicle(vehicle, f"active-{stage_of(scheme)}",
+                                      carbody=carbody)
+    return float(spectral_radius(plant.discretise(ctrl.dt_s), ctrl))
