@@ -20,8 +20,9 @@ import time
 
 import numpy as np
 
-from railride.validation import _fmbs_cases as work
-from railride.validation.agreement import compare_spectra
+from railride.schemes import PASSIVE
+from railride.validation import Case, TrackSpec, ValidationSetup, compare_spectra, make_options
+from railride.validation._fmbs_cases import run_fmbs_case, run_ninedof_case
 from railride.vehicle import load_vehicle, vehicle_from_dict
 
 
@@ -55,20 +56,21 @@ def main() -> None:
     ap.add_argument("--variant", action="append", default=[])
     args = ap.parse_args()
     vehicle = _with(load_vehicle(args.vehicle), args.variant)
-    common = {"vehicle": vehicle.to_dict(),
-              "track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
-              "lead_in_s": 5.0, "duration_s": args.duration_s, "fs_hz": 1000.0,
-              "fmbs_step_s": 1e-3, "design_speed_kmh": args.speed_kmh,
-              "actuator_f_high_hz": 10.0}
+    def setup(flexible: bool = True) -> ValidationSetup:
+        return ValidationSetup(TrackSpec("fra5", 1, (1.0, 150.0)), lead_in_s=5.0,
+                               duration_s=args.duration_s, fs_hz=1000.0, fmbs_step_s=1e-3,
+                               flexible=flexible, design_speed_kmh=args.speed_kmh)
+
     out = {"duration_s": args.duration_s, "speed_kmh": args.speed_kmh,
            "variant": args.variant, "pairs": {}}
-    simplified = {c: work.run_ninedof_cases(common, args.speed_kmh, ("passive",), "hinf", 1.0,
-                                            False, carbody=c)["passive"]
+    simplified = {c: run_ninedof_case(Case("benchmark", "ninedof", vehicle, PASSIVE, setup(),
+                                           speed_kmh=args.speed_kmh,
+                                           options=make_options(carbody=c)))
                   for c in ("beam", "fe", "rigid")}
     for flexible in ((False,) if args.rigid_only else (False, True)):
         t0 = time.perf_counter()
-        rec = work.run_fmbs_case({"common": {**common, "flexible": flexible},
-                                  "scheme": "passive", "speed_kmh": args.speed_kmh})
+        rec = run_fmbs_case(Case("benchmark", "speed", vehicle, PASSIVE, setup(flexible),
+                                 speed_kmh=args.speed_kmh))
         name = "fmbs_flexible" if flexible else "fmbs_rigid"
         out[name] = {"rms_wk": rec["rms_wk"], "wall_s": round(time.perf_counter() - t0, 1)}
         partners = ("fe", "beam") if flexible else ("rigid",)

@@ -53,8 +53,8 @@ from railride.comfort.ride import ride_metrics
 from railride.control import Controller
 from railride.fmbs import ActuatorInput, SolverSettings, simulate_inputs
 from railride.track import wheel_inputs
-from railride.validation import _fmbs_cases as work
-from railride.validation.fmbs_validation import ValidationConfig, design_carbody
+from railride.validation import (ValidationConfig, build_track, design_carbody,
+                                 design_scheme_controller)
 from railride.vehicle import load_vehicle
 
 TRACK = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}   # the validation's default
@@ -73,12 +73,12 @@ TIMED = ("realtime_factor", "realtime_factor_cpu", "callback_share",
 def hinf_active_secondary(vehicle, cfg: ValidationConfig, flexible: bool):
     """The validation's H-inf active-secondary design (same track weights, weights, level,
     rate; design model resolved for the rigid or flexible car as the validation does)."""
-    common = {"vehicle": vehicle.to_dict(), "track": TRACK, "lead_in_s": cfg.lead_in_s,
-              "fs_hz": cfg.fs_hz, "design_speed_kmh": cfg.speed_kmh,
-              "actuator_f_high_hz": cfg.actuator_f_high_hz,
-              "actuator_level_per_n": cfg.actuator_level_per_n,
-              "design_model": design_carbody(cfg.design_model, flexible)}
-    return work.design(common, "active-secondary", "hinf", cfg.hinf_sf)
+    return design_scheme_controller(
+        vehicle, "active-secondary", "hinf", cfg.hinf_sf, TRACK,
+        design_speed_kmh=cfg.speed_kmh, fs_hz=cfg.fs_hz,
+        design_model=design_carbody(cfg.design_model, flexible),
+        actuator_f_high_hz=cfg.actuator_f_high_hz, lead_in_s=cfg.lead_in_s,
+        actuator_level_per_n=cfg.actuator_level_per_n, flexible=flexible).matrices
 
 
 def run_once(vehicle, wi, lead_in, flexible, settings, ctrl):
@@ -215,7 +215,7 @@ def setup(args):
     fs = 1.0 / args.step_s
     t = np.arange(int(round(run_s * fs)) + 1) / fs
     span = max(vehicle.axle_x) - min(vehicle.axle_x)
-    track = work.build_track(TRACK, max(v * run_s + span + 10.0, TRACK["band_m"][1]))
+    track = build_track(TRACK, max(v * run_s + span + 10.0, TRACK["band_m"][1]))
     wi = wheel_inputs(track, v, t, vehicle.axle_x)
     cases = {f"{name}_{mode}": (flex, form, susp, ctrls[flex] if mode == "controlled" else None)
              for mode in ("passive", "controlled") for name, flex, form, susp in VARIANTS}

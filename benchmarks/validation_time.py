@@ -18,14 +18,16 @@ import json
 import time
 
 from railride.fmbs import SolverSettings
-from railride.validation import _fmbs_cases as work
-from railride.validation.fmbs_validation import ValidationConfig, _cases
+from railride.schemes import SCHEME_NAMES
+from railride.validation import DESIGNS, TrackSpec, ValidationConfig, ValidationSetup
+from railride.validation._fmbs_cases import ValidationRunner, run_fmbs_case
+from railride.validation.fmbs_validation import _cases
 from railride.vehicle import load_vehicle
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scheme", default="passive", choices=work.SCHEMES)
+    ap.add_argument("--scheme", default="passive", choices=SCHEME_NAMES)
     ap.add_argument("--duration-s", type=float, default=None, help="default: the job's (60)")
     ap.add_argument("--formulation", default=None, help="car-body formulation (default: "
                     "SolverSettings' default)")
@@ -37,28 +39,23 @@ def main() -> None:
         over["duration_s"] = args.duration_s
     cfg = ValidationConfig(**over)
     vehicle = load_vehicle()
-    track = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
-    common = {"vehicle": vehicle.to_dict(), "track": track, "lead_in_s": cfg.lead_in_s,
-              "duration_s": cfg.duration_s, "fs_hz": cfg.fs_hz, "fmbs_step_s": cfg.fmbs_step_s,
-              "flexible": cfg.flexible, "design_speed_kmh": cfg.speed_kmh,
-              "actuator_f_high_hz": cfg.actuator_f_high_hz, "design_model": cfg.design_model}
-    n_cases = len(_cases(cfg, common))
-    case = {"common": common, "kind": "speed", "scheme": args.scheme, "controller": "hinf",
-            "sf": cfg.hinf_sf, "speed_kmh": cfg.speed_kmh}
     formulation = args.formulation or SolverSettings().carbody_formulation
-    if args.scheme != "passive":   # design outside the timed case (the job caches designs)
-        work.design(common, args.scheme, "hinf", cfg.hinf_sf)
-    import railride.fmbs as fmbs
-
-    # the case builds SolverSettings(step_s=...) from railride.fmbs: give it the formulation
-    default = fmbs.SolverSettings
-    fmbs.SolverSettings = lambda **kw: default(**{"carbody_formulation": formulation, **kw})
-    try:
-        t0 = time.perf_counter()
-        rec = work.run_fmbs_case(case)
-        wall = time.perf_counter() - t0
-    finally:
-        fmbs.SolverSettings = default
+    setup = ValidationSetup(TrackSpec("fra5", 1, (1.0, 150.0)), lead_in_s=cfg.lead_in_s,
+                            duration_s=cfg.duration_s, fs_hz=cfg.fs_hz,
+                            fmbs_step_s=cfg.fmbs_step_s, flexible=cfg.flexible,
+                            design_speed_kmh=cfg.speed_kmh,
+                            actuator_f_high_hz=cfg.actuator_f_high_hz,
+                            actuator_level_per_n=cfg.actuator_level_per_n,
+                            design_model=cfg.design_carbody, carbody_formulation=formulation)
+    cases = _cases(cfg, vehicle, setup)
+    n_cases = sum(c.kind != "ninedof" for c in cases)
+    case = next(c for c in cases if c.kind == "speed" and c.scheme.name == args.scheme
+                and c.speed_kmh == cfg.speed_kmh)
+    # design outside the timed case (the job designs before the runs)
+    design = None if case.design is None else DESIGNS.build(case.design, ValidationRunner())
+    t0 = time.perf_counter()
+    rec = run_fmbs_case(case, design)
+    wall = time.perf_counter() - t0
     simulated = cfg.lead_in_s + cfg.duration_s
     print(json.dumps({
         "scheme": args.scheme, "formulation": formulation,
