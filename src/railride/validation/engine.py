@@ -295,5 +295,6 @@ class DesignCache:
 
 
 DESIGNS = DesignCache()
-"""The process's design cache: used by :func:`railride.validation.runner.run_cases` unless
-it is given another, and by :func:`railride.validation.fmbs_validation.design_scheme_controller`."""
+"""The process's design cache: the 3-D validation's (:func:`run_validation` passes it to
+:func:`railride.validation.runner.run_cases`) and
+:func:`railride.validation.scheme_controller.design_scheme_controller`'s."""

@@ -175,8 +175,7 @@ def _cases(cfg: ValidationConfig, vehicle: Vehicle,
                 out.append(case("robustness", scheme, controller, sf, cfg.speed_kmh, variant))
         out.append(case("robustness", "passive", None, None, cfg.speed_kmh, variant))
     for scheme in cfg.robustness_schemes:   # nominal LQG row of the robustness table
-        out.append(case("robustness", scheme, "lqg", cfg.lqg_sf, cfg.speed_kmh,
-                        Variant("nominal")))
+        out.append(case("robustness", scheme, "lqg", cfg.lqg_sf, cfg.speed_kmh))
     matched = "fe" if cfg.flexible else "rigid"
     for carbody, at in [("beam", s) for s in speeds] + [(matched, cfg.speed_kmh)]:
         for scheme in work.SCHEMES:
@@ -267,8 +266,8 @@ def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
             sweep.append({"speed_kmh": c.speed_kmh, "scheme": c.scheme.name,
                           "fmbs_rms_wk": r.get("rms_wk"), "ninedof_rms_wk": nd["rms_wk"],
                           "failed": r.get("failed"), "lateral": r.get("lateral")})
-    robust = [{"variant": c.variant.name, "scheme": c.scheme.name,
-               "controller": c.controller, "rms_wk": r.get("rms_wk"),
+    robust = [{"variant": c.variant.name if c.variant else "nominal",
+               "scheme": c.scheme.name, "controller": c.controller, "rms_wk": r.get("rms_wk"),
                "failed": r.get("failed"),
                "stability": r.get("stability"),
                "ninedof_rms_wk": r.get("ninedof_rms_wk"),

@@ -20,8 +20,8 @@ seed's SF ranges are kept for both controllers.
 The study is a configuration of the studies engine (:mod:`railride.validation.engine`):
 every case (the passive car, each SF case, each response-time case) is a frozen
 :class:`~railride.validation.engine.Case` carrying the vehicle, the scheme, the study's
-settings and the key of its controller design, and :class:`~railride.validation._study_work.StudyRunner`
-designs and simulates them through :func:`railride.validation.runner.run_cases`. Every
+settings and the key of its controller design, and
+:class:`~railride.validation._study_work.StudyRunner` designs and simulates them through :func:`railride.validation.runner.run_cases`. Every
 finished case is stored at once in ``<out>/cases`` under a hash of all its inputs, so an
 interrupted study resumes and a repeated one recomputes nothing. Designs run first (chained
 along SF, so each gamma bisection starts next to its answer), then the simulations: the

@@ -64,10 +64,11 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     The design runs on the simplified model (``design_model`` ``"fe"``, the FE-matched one
     and the validation's choice for the flexible car; ``"rigid"``; or ``"beam"``) or on the
     reduced linearised 3-D vehicle (``"3d"``, with the car body ``flexible`` and the
-    ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights are fitted to the wheel inputs of a
-    100 s record of ``track_spec`` (``{"psd", "seed", "band_m"}`` or ``{"file"}``, default
-    the validation's FRA 5, seed 1, 1-150 m), LQG's process noise to the same. Designs are
-    cached per process.
+    ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights
+    are fitted to the wheel inputs of a 100 s record of ``track_spec`` (``{"psd", "seed",
+    "band_m"}`` or ``{"file"}``, default the validation's FRA 5, seed 1, 1-150 m), LQG's
+    process noise to the same. Designs are kept in the process's design cache
+    (:data:`railride.validation.engine.DESIGNS`), shared with :func:`run_validation`.
 
     Raises
     ------
