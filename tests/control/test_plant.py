@@ -56,17 +56,23 @@ def test_design_model_is_exact(vehicle, scheme, carbody):
 
 def test_matched_secondary_model_needs_bogie_pitch(vehicle):
     # What the exactness check protects against: held at zero, bogie pitch of the FE-matched
-    # model changes the car-centre response to the track by far more than rounding.
+    # model changes the car-centre response to one track profile under the four axles
+    # (120 km/h) by a factor of about 6 at 7 Hz, and little at 2 Hz (car-body bounce).
     p = ControlPlant.from_vehicle(vehicle, "active-secondary", carbody="fe")
     s = p.system
     keep = [i for i, n in enumerate(s.state_names) if n not in BOGIE_PITCH_STATES]
     rows = s.output_index(["acc_centre"])
     cut = type(s)(s.A[np.ix_(keep, keep)], s.B[keep], s.C[np.ix_(rows, keep)], s.D[rows],
                   tuple(s.state_names[i] for i in keep), s.input_names, ("acc_centre",))
-    f = np.array([7.0])
-    Hc = frequency_response(cut, f)[0, 0, :8]
-    Hf = frequency_response(s, f)[0, rows[0], :8]
-    assert np.abs(Hc - Hf).max() > 0.5 * np.abs(Hf).max()
+    tau = (max(vehicle.axle_x) - np.array(vehicle.axle_x)) / (120.0 / 3.6)
+
+    def centre(system, row, f_hz):
+        w = 2j * np.pi * f_hz
+        track = np.concatenate([np.exp(-w * tau), w * np.exp(-w * tau)])   # z_w, dz_w
+        return abs(frequency_response(system, np.array([f_hz]))[0, row, :8] @ track)
+
+    assert centre(s, rows[0], 7.0) > 3.0 * centre(cut, 0, 7.0)
+    assert centre(s, rows[0], 2.0) == pytest.approx(centre(cut, 0, 2.0), rel=0.01)
 
 
 def test_discrete_plant_force_is_exact_lag_step(plants):

@@ -2,8 +2,8 @@
 
 Generalised plant of Fig. 8 (its inputs and outputs: :mod:`railride.control.hinf_plant`).
 
-The plant is the scheme's design model (the secondary stage without bogie pitch, which has
-no effect on any of its outputs) with the device lag
+The plant is the scheme's design model (:meth:`railride.control.plant.ControlPlant.design_model`:
+bogie pitch cut from the secondary stage only where that is exact) with the device lag
 (:class:`railride.control.plant.ControlPlant`); weights are in
 :mod:`railride.control.weights`.
 

@@ -1,7 +1,8 @@
 """LQG controller of the seed's Section 3.1 (Eqs. 14-17, 22) for a mechatronic scheme.
 
-Design models: the scheme's plant (secondary stage without bogie pitch, which never reaches
-an accelerometer there, seed Section 3.1; :data:`railride.control.plant.BOGIE_PITCH_STATES`).
+Design models: the scheme's plant (bogie pitch cut from the secondary stage only where it
+never reaches an accelerometer, as in the seed's Section 3.1 model;
+:data:`railride.control.plant.BOGIE_PITCH_STATES`).
 The
 regulator is designed, as in the seed (Eq. 10), on the model where the force acts directly
 (``lag_in_regulator=False``); the Kalman filter on the model with the device lags

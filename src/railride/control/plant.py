@@ -38,10 +38,10 @@ CAR_BODY_ACCELERATIONS = ACCELERATION_OUTPUTS[:3]
 #: primary pair is symmetric about it), so the secondary design model leaves them out (seed
 #: Section 3.1), but only where that is exact: no kept state, no output depends on them
 #: (:meth:`ControlPlant.design_model`). In the FE-matched model the traction links couple
-#: bogie pitch to the car body's longitudinal motion and bending, so there they stay: cutting
-#: them out (pitch held at zero) changed the design model's car-centre response to the track
-#: by a factor of 30 at 7 Hz against the model the loop runs on. The primary stage always
-#: keeps them: its four forces drive bogie pitch directly.
+#: bogie pitch to the car body's longitudinal motion and bending, so there they stay: cut
+#: out (pitch held at zero), the car-centre response to one track profile under the four
+#: axles at 120 km/h is about 6 times too small at 7 Hz (``tests/control/test_plant.py``).
+#: The primary stage always keeps them: its four forces drive bogie pitch directly.
 BOGIE_PITCH_STATES = ("theta_t1", "theta_t2", "dtheta_t1", "dtheta_t2")
 
 
