@@ -198,25 +198,7 @@ class _BoundActuators:
             spec.controller.reset()
 
     def _sensor_terms(self, name: str, model, sensors) -> list[tuple[int, np.ndarray, str]]:
-        """A measurement as ``sum w . value(sensor)``: (sensor, w, "tt" or "t") terms, the
-        sensor an acceleration ("tt") or a relative velocity ("t")."""
-        up = np.array([0.0, 0.0, 1.0])
-        if name.startswith("acc_"):
-            pos = name[4:]
-            if pos in sensors.carbody:
-                return [(sensors.carbody[pos], up, "tt")]
-            if pos.startswith("bogie") and pos[5:] in ("1", "2"):
-                return [(sensors.bogie[int(pos[5:]) - 1], up, "tt")]
-        if name.startswith("vrel_"):
-            dev = name[5:]
-            pairs = {**device_dampers("secondary"), **device_dampers("primary")}
-            names = pairs.get(dev, (dev,) if dev in sensors.damper else None)
-            if names is not None:
-                w = 1.0 / len(names)
-                return [(sensors.damper[n], -w * model.element_axis[n], "t") for n in names]
-        raise InputError(f"controller measurement {name!r} is not available in the 3-D model; "
-                         "expected acc_front/centre/rear, acc_bogie1/2, vrel_s1.., vrel_p1.. "
-                         "or a damper name such as vrel_sd1L")
+        return measurement_terms(name, model, sensors)
 
     def _linear_reader(self, names, model, sensors) -> tuple[np.ndarray, np.ndarray,
                                                              np.ndarray]:
@@ -345,3 +327,25 @@ class _BoundActuators:
                 sig[f"damping_{dev}"] = self.coef_record[:, d].copy()
                 units[f"damping_{dev}"] = "N s/m"
         return sig, units
+
+
+def measurement_terms(name: str, model, sensors) -> list[tuple[int, np.ndarray, str]]:
+    """A measurement as ``sum w . value(sensor)``: (sensor, w, "tt" or "t") terms, the
+    sensor an acceleration ("tt") or a relative velocity ("t")."""
+    up = np.array([0.0, 0.0, 1.0])
+    if name.startswith("acc_"):
+        pos = name[4:]
+        if pos in sensors.carbody:
+            return [(sensors.carbody[pos], up, "tt")]
+        if pos.startswith("bogie") and pos[5:] in ("1", "2"):
+            return [(sensors.bogie[int(pos[5:]) - 1], up, "tt")]
+    if name.startswith("vrel_"):
+        dev = name[5:]
+        pairs = {**device_dampers("secondary"), **device_dampers("primary")}
+        names = pairs.get(dev, (dev,) if dev in sensors.damper else None)
+        if names is not None:
+            w = 1.0 / len(names)
+            return [(sensors.damper[n], -w * model.element_axis[n], "t") for n in names]
+    raise InputError(f"controller measurement {name!r} is not available in the 3-D model; "
+                     "expected acc_front/centre/rear, acc_bogie1/2, vrel_s1.., vrel_p1.. "
+                     "or a damper name such as vrel_sd1L")

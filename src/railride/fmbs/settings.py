@@ -17,7 +17,12 @@ import exudyn as exu
 from ..errors import InputError
 from ..schemes import SUSPENSION_FORMULATIONS
 
-__all__ = ["SolverSettings", "quiet_exudyn"]
+__all__ = ["SolverSettings", "VEHICLE_FORMULATIONS", "quiet_exudyn"]
+
+VEHICLE_FORMULATIONS = ("multibody", "linearised")
+"""How a 3-D run is integrated: Exudyn's nonlinear multibody system (the reference and
+default) or the linear time-invariant system about the static state
+(:mod:`railride.fmbs.linear_run`)."""
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,11 @@ class SolverSettings:
         (``"connectors"``, the reference and default) or as one linear element about the
         static state (``"linear"``, :mod:`railride.fmbs.linear_suspension`); the contact
         stays nonlinear
+    vehicle_formulation : how the run is integrated: ``"multibody"`` (Exudyn's time
+        integration of the nonlinear system, the reference and default) or ``"linearised"``
+        (the vehicle linearised about its static state as a linear time-invariant system,
+        discretised exactly and stepped with the track and the controller in the loop,
+        :mod:`railride.fmbs.linear_run`; no loss of contact, no flange contact)
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """
@@ -54,6 +64,7 @@ class SolverSettings:
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
     timers: bool = False
+    vehicle_formulation: str = VEHICLE_FORMULATIONS[0]
 
     def __post_init__(self) -> None:
         from ..carbody_fe.ffrf import FORMULATIONS
@@ -64,6 +75,9 @@ class SolverSettings:
         if self.suspension_formulation not in SUSPENSION_FORMULATIONS:
             raise InputError(f"suspension formulation {self.suspension_formulation!r}; "
                              f"expected one of {', '.join(SUSPENSION_FORMULATIONS)}")
+        if self.vehicle_formulation not in VEHICLE_FORMULATIONS:
+            raise InputError(f"vehicle formulation {self.vehicle_formulation!r}; expected one "
+                             f"of {', '.join(VEHICLE_FORMULATIONS)}")
         if not (math.isfinite(self.step_s) and 0 < self.step_s <= 0.01):
             raise InputError(f"solver step {self.step_s!r} s; expected 0 < h <= 0.01 s")
         if not 0.0 <= self.spectral_radius <= 1.0:
@@ -79,7 +93,11 @@ class SolverSettings:
     def to_dict(self) -> dict[str, Any]:
         from .._exudyn import loaded_module_name
 
-        return {"method": "Exudyn generalized-alpha, fixed step, modified Newton",
+        method = ("Exudyn generalized-alpha, fixed step, modified Newton"
+                  if self.vehicle_formulation == "multibody" else
+                  "linearised about the static state, exact discretisation (matrix "
+                  "exponential), fixed step")
+        return {"method": method,
                 **asdict(self), "fs_hz": self.fs_hz, "exudyn_module": loaded_module_name()}
 
     def simulation_settings(self, n_steps: int) -> "exu.SimulationSettings":

@@ -177,7 +177,13 @@ class FmbsVehicle:
 
         ``perturb(self)``, if given, is called after the static solve and may change the
         initial state (e.g. an initial lateral velocity, :mod:`railride.fmbs.stability`).
+        With ``settings.vehicle_formulation == "linearised"`` the run is that of the linear
+        system about the static state (:func:`railride.fmbs.linear_run.run_linearised`).
         """
+        if self.settings.vehicle_formulation == "linearised":
+            from .linear_run import run_linearised
+
+            return run_linearised(self, rails, lead_in_s, metadata, perturb)
         h = self.settings.step_s
         if abs(rails.step_s - h) > 1e-12:
             raise InputError(f"rail inputs at step {rails.step_s:g} s; solver step is {h:g} s")

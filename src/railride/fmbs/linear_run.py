@@ -1,0 +1,390 @@
+"""A run of the linearised 3-D vehicle: exact discretisation and a tight loop (run formulation).
+
+``SolverSettings(vehicle_formulation="linearised")`` makes
+:meth:`railride.fmbs.simulate.FmbsVehicle.run` call :func:`run_linearised`. The system is
+that of :mod:`railride.fmbs.linear_system` (all four irregularity channels through the
+contact offsets); states ``q, q'`` (independent coordinates) and, for force actuators, the
+device lag's forces. Over each step ``h``:
+
+* the rail offsets are linear between their samples (first-order hold: the rail inputs
+  are smooth, and the multibody run applies them at the step ends);
+* a controller's command is held (ZOH) over its sample interval, as the step callback
+  holds it; the device lag (seed Eq. 8) is a state of the system, so the lagged force is
+  exact under the held command;
+* a semi-active valve's coefficient ``c`` advances by the exact ZOH lag under the held
+  demand (:class:`railride.control.actuators.SemiActiveValve`, as the multibody run) and is
+  held over the step; the element forces ``split c v_e`` enter with first-order hold
+  between the step's start and its end, the end value implicit (a small linear solve, as
+  many unknowns as damper elements): the valve force is ``c v_rel`` at every output
+  sample, so it never feeds energy in.
+
+Passive and force-actuator runs are the exact solution of the linear system for
+piecewise-linear rail inputs (``Ad = exp(A h)``, Van Loan's construction). Controller
+timing is that of the multibody run (:mod:`railride.fmbs.control_hook`): at sample ``t_k``
+the controller gets the measurements of the state at ``t_k`` (accelerations with their
+feed-through of the rail offsets and device forces) and its command acts from ``t_k``.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+import warnings
+from typing import Any
+
+import numpy as np
+
+from ..control.actuators import SemiActiveValve, lag_from_mechatronic
+from ..errors import InputError, SolverError
+from ..results import SimulationResult
+from .control_hook import measurement_terms
+from .diagnostics import ContactLoss, RunDiagnostics
+from .flange import lateral_summary
+from .inputs import RailInputs
+from .linear_system import SPLIT, LinearisedVehicle, discretise_foh_zoh, linearised_vehicle
+from .sensors import collect_signals
+
+CHUNK = 2000
+"""Steps whose rail-input terms are formed in one matrix product."""
+FAST_LAG_S = 1.0e-6
+"""Time constant standing for an ideal device (``lag=None``: force = command)."""
+
+
+class _Stored:
+    """Stands in for the Exudyn system in :func:`collect_signals`: stored sensor data."""
+
+    def __init__(self, data: dict[int, np.ndarray]) -> None:
+        self.data = data
+
+    def GetSensorStoredData(self, sensor: int) -> np.ndarray:   # noqa: N802 (Exudyn's name)
+        return self.data[int(sensor)]
+
+
+def rail_offsets(rails: RailInputs, fm) -> np.ndarray:
+    """The 16 offset inputs (lateral, vertical of each wheel, track frame) at every step."""
+    out = np.empty((rails.z.shape[0], 16))
+    for k, tag in enumerate(fm.model.wheel_names):
+        side = 1 if tag[1] == "L" else -1
+        off = fm.model.contacts[tag].connector_offset(side, rails.z[:, k], rails.y[:, k],
+                                                      rails.dz[:, k], rails.dy[:, k])
+        out[:, 2 * k], out[:, 2 * k + 1] = off[:, 1], off[:, 2]
+    return out
+
+
+def _measurement_rows(lin: LinearisedVehicle, fm, names) -> tuple[np.ndarray, ...]:
+    """``(Cq, Cv, Ca, Co)``: measurements per unit ``q, q', q''`` and rail offset."""
+    rows = [np.zeros((len(names), lin.n)) for _ in range(3)] + [np.zeros((len(names), 16))]
+    sm = lin.sensors
+    for i, name in enumerate(names):
+        for sensor, w, _kind in measurement_terms(name, fm.model, fm.sensors):
+            r = sm.rows(sensor)
+            for j, m in zip(range(4), (sm.jq, sm.jv, sm.ja, sm.jo)):
+                rows[j][i] += w @ m[r]
+    return tuple(rows)
+
+
+def run_linearised(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
+                   perturb=None) -> SimulationResult:
+    """Run ``fm`` over ``rails`` as the linear system (module docstring).
+
+    Raises
+    ------
+    InputError
+        Rail inputs at another step, or a controller period not a whole number of steps.
+    SolverError
+        The state becomes non-finite (an unstable closed loop).
+    """
+    h = fm.settings.step_s
+    if abs(rails.step_s - h) > 1e-12:
+        raise InputError(f"rail inputs at step {rails.step_s:g} s; solver step is {h:g} s")
+    n_steps = rails.n_steps
+    t_build = _time.perf_counter()
+    fm.static_equilibrium(rails)
+    sd = fm.mbs.systemData
+    q_s = np.array(sd.GetODE2Coordinates())
+    q_now, v_now = q_s, np.zeros_like(q_s)
+    if perturb is not None:   # linearise about the static state, start from the perturbed one
+        perturb(fm)
+        q_now, v_now = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
+        sd.SetODE2Coordinates(q_s)
+        sd.SetODE2Coordinates_t(np.zeros_like(q_s))
+    lin = linearised_vehicle(fm)
+    pinv = np.linalg.pinv(lin.basis)
+    x0_q = pinv @ (q_now - lin.q_static)
+    x0_v = pinv @ v_now
+    n = lin.n
+    minv = np.linalg.inv(lin.M)
+    act = fm.actuators
+    valve = act is not None and act.valve
+    nd = 0 if act is None else len(act.devices)
+    lag = None
+    if act is not None:
+        lag = lag_from_mechatronic(fm.vehicle.mechatronic) if act.lag == "vehicle" else act.lag
+    elements, b_el = lin.element_columns(act.scheme) if act is not None else ((), np.zeros((n, 0)))
+    n_lag = nd if (act is not None and not valve) else 0
+    nx = 2 * n + n_lag
+    A = np.zeros((nx, nx))
+    A[:n, n:2 * n] = np.eye(n)
+    A[n:2 * n, :n] = -minv @ lin.K
+    A[n:2 * n, n:2 * n] = -minv @ lin.D
+    b_dev = np.zeros((n, nd))            # generalised force per unit device force
+    for d in range(nd):
+        b_dev[:, d] = SPLIT * (b_el[:, 2 * d] + b_el[:, 2 * d + 1])
+    if n_lag:
+        tau = lag.time_constant_s if lag is not None else FAST_LAG_S
+        A[n:2 * n, 2 * n:] = minv @ b_dev
+        A[2 * n:, 2 * n:] = -np.eye(nd) / tau
+    B_o = np.zeros((nx, 16))
+    B_o[n:2 * n] = minv @ lin.b_offset
+    B_w = np.zeros((nx, nd if n_lag else b_el.shape[1]))
+    if n_lag:
+        B_w[2 * n:] = np.eye(nd) / tau
+    else:
+        B_w[n:2 * n] = minv @ b_el                     # valve element forces
+    if valve:
+        ad, bo0, bo1, bw0 = discretise_foh_zoh(A, np.hstack([B_o, B_w]), np.zeros((nx, 0)), h)
+        be0, be1 = bo0[:, 16:], bo1[:, 16:]
+        bo0, bo1 = bo0[:, :16], bo1[:, :16]
+    else:
+        ad, bo0, bo1, bw0 = discretise_foh_zoh(A, B_o, B_w, h)
+    # q'' in terms of the state and the inputs: acc = Sa x + Sao o + Sae f_el
+    Sa = A[n:2 * n]
+    Sao = B_o[n:2 * n]
+    Sae = minv @ b_el if valve else np.zeros((n, 0))
+    off = rail_offsets(rails, fm)
+    fl = _flange_terms(fm, lin, rails, nx, A, h)
+    setup_s = _time.perf_counter() - t_build
+
+    # ---- the loop -------------------------------------------------------------------------
+    X = np.empty((n_steps + 1, nx))
+    x = np.zeros(nx)
+    x[:n], x[n:2 * n] = x0_q, x0_v
+    X[0] = x
+    hook = None
+    if act is not None:
+        every = act.dt_s / h
+        ctrl_every = int(round(every))
+        if ctrl_every < 1 or abs(every - ctrl_every) > 1e-6:
+            raise InputError(f"controller dt_s = {act.dt_s:g} s is not a whole number of "
+                             f"solver steps ({h:g} s)")
+        cq, cv, ca, co = _measurement_rows(lin, fm, act.measurement_names)
+        m_x = cq @ np.hstack([np.eye(n), np.zeros((n, nx - n))]) + \
+            cv @ np.hstack([np.zeros((n, n)), np.eye(n), np.zeros((n, n_lag))]) + ca @ Sa
+        m_o = co + ca @ Sao
+        m_e = ca @ Sae
+        controller = act.controller
+        if hasattr(controller, "reset"):
+            controller.reset()
+        cmd_rec = np.zeros((n_steps + 1, nd))
+        coef_rec = np.zeros((n_steps + 1, nd))
+        f_el = np.zeros(b_el.shape[1])
+        if valve:
+            sv = SemiActiveValve(act.semi_active, lag, h, nd)
+            coef_rec[0] = sv.coefficient
+            ce = np.array([-lin.ext[e] for e in elements])      # element compression rates
+            ce_x = np.hstack([np.zeros((len(elements), n)), ce])
+            ce_be1 = ce_x @ be1
+            pick = np.repeat(np.arange(nd), 2)
+    if fl is not None:
+        g_x, b_fl, up, low, k_f = fl
+        F_fl = np.zeros((n_steps + 1, 4))
+        f_fl = np.zeros(4)
+    cpu0 = _time.process_time()
+    t0 = _time.perf_counter()
+    command = np.zeros(nd)
+    for c0 in range(0, n_steps, CHUNK):
+        c1 = min(n_steps, c0 + CHUNK)
+        w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
+        if act is None and fl is None:
+            for k in range(c0, c1):
+                x = ad @ x + w[k - c0]
+                X[k + 1] = x
+            continue
+        for k in range(c0, c1):
+            if fl is not None:    # flange stops, force of the step's start held over it
+                g = g_x @ x
+                np.maximum(g - up[k], 0.0, out=f_fl)
+                f_fl += np.minimum(g - low[k], 0.0)
+                f_fl *= k_f
+                F_fl[k] = f_fl
+            if act is None:
+                x = ad @ x + w[k - c0]
+                if fl is not None and f_fl.any():
+                    x -= b_fl @ f_fl
+                X[k + 1] = x
+                continue
+            if k % ctrl_every == 0:
+                meas = m_x @ x + m_o @ off[k]
+                if valve:
+                    meas += m_e @ f_el
+                command = np.asarray(controller.step(meas), dtype=float)
+                if command.shape != (nd,):
+                    raise InputError(f"controller returned {command.shape} forces; expected "
+                                     f"({nd},): {', '.join(act.devices)}")
+                if valve:
+                    sv.set_demand(controller.demanded_coefficient)
+            cmd_rec[k + 1] = command
+            if valve:
+                c = sv.step()
+                coef_rec[k + 1] = c
+                s = SPLIT * c[pick]
+                z = ad @ x + w[k - c0] + be0 @ f_el
+                # v_e = Ce x1 with x1 = z + Be1 S v_e  ->  (I - Ce Be1 S) v_e = Ce z
+                v_e = np.linalg.solve(np.eye(s.size) - ce_be1 * s, ce_x @ z)
+                f_el = s * v_e
+                x = z + be1 @ f_el
+            else:
+                x = ad @ x + w[k - c0] + bw0 @ command
+            if fl is not None and f_fl.any():
+                x -= b_fl @ f_fl
+            X[k + 1] = x
+        if not np.all(np.isfinite(x)):
+            raise SolverError(f"linearised run of the 3-D vehicle diverged by t = {c1 * h:.3f} s "
+                              "(unstable closed loop)")
+    wall = _time.perf_counter() - t0
+    cpu = _time.process_time() - cpu0
+    if not np.all(np.isfinite(X)):
+        raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop)")
+    if fl is not None:
+        g = X[-1] @ g_x.T
+        F_fl[-1] = k_f * (np.maximum(g - up[-1], 0.0) + np.minimum(g - low[-1], 0.0))
+    return _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
+                   cmd_rec if act is not None else None,
+                   coef_rec if valve else None, wall, cpu, setup_s,
+                   F_fl if fl is not None else None)
+
+
+def _flange_terms(fm, lin: LinearisedVehicle, rails: RailInputs, nx: int, A: np.ndarray,
+                  h: float):
+    """Flange stops (:mod:`railride.fmbs.flange`) in the loop: ``(g_x, b_fl, up, low, k_f)``
+    with ``g = g_x x`` the wheelsets' contact-point lateral displacements from the static
+    state (``up``, ``low`` relative to it), ``b_fl`` the
+    state change over a step per unit stop force held over it (ZOH; the force acts
+    against ``g``), the stop positions per step; ``None`` without flanges."""
+    from .flange import LATERAL, ROLL
+
+    flanges = fm.flanges
+    if not flanges.enabled:
+        return None
+    mbs, n = fm.mbs, lin.n
+    rows = np.zeros((4, lin.basis.shape[0]))
+    for i, node in enumerate(fm.model.wheelset_nodes):
+        i0 = mbs.GetNodeODE2Index(node)
+        rows[i, i0 + LATERAL] = 1.0
+        rows[i, i0 + ROLL] = flanges.wheel_radius
+    g_q = rows @ lin.basis                                   # (4, n)
+    g_x = np.zeros((4, nx))
+    g_x[:, :n] = g_q
+    B = np.zeros((nx, 4))
+    B[n:2 * n] = np.linalg.solve(lin.M, g_q.T)
+    _, _, _, b_fl = discretise_foh_zoh(A, np.zeros((nx, 0)), B, h)
+    up, low = flanges.stop_positions(rails.y)
+    g0 = rows @ lin.q_static                                  # static contact-point offsets
+    return g_x, b_fl, up - g0, low - g0, float(flanges.stiffness)
+
+
+def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
+            cmd_rec, coef_rec, wall, cpu, setup_s, F_fl) -> SimulationResult:
+    h, every = fm.settings.step_s, fm.settings.output_every
+    n = lin.n
+    idx = np.arange(0, X.shape[0], every)
+    Xs, O = X[idx], off[idx]
+    t = idx * h
+    act = fm.actuators
+    valve = coef_rec is not None
+    q, v = Xs[:, :n], Xs[:, n:2 * n]
+    acc = Xs @ Sa.T + O @ Sao.T
+    f_el = None
+    if valve:
+        ce = np.array([-lin.ext[e] for e in elements])
+        pick = np.repeat(np.arange(len(act.devices)), 2)
+        f_el = SPLIT * coef_rec[idx][:, pick] * (v @ ce.T)
+        acc += f_el @ Sae.T
+    sm = lin.sensors
+    Y = sm.y0 + q @ sm.jq.T + v @ sm.jv.T + acc @ sm.ja.T + O @ sm.jo.T
+    data = {}
+    for s in sm.numbers:
+        r = sm.rows(s)
+        data[s] = np.column_stack([t, Y[:, r]])
+    if F_fl is not None:
+        for i, s in enumerate(fm.flanges.sensors):
+            data[int(s)] = np.column_stack([t, F_fl[idx, i]])
+    shim = _Stored(data)
+    times, sig, units = collect_signals(shim, fm.model, fm.sensors, None)
+    centre = 0.5 * (rails.y[::every, 0::2] + rails.y[::every, 1::2])
+    for i in range(4):
+        sig[f"y_rel_wheelset{i + 1}"] = sig[f"y_wheelset{i + 1}"] - centre[:, i]
+        units[f"y_rel_wheelset{i + 1}"] = "m"
+    if act is not None:
+        for d, dev in enumerate(act.devices):
+            sig[f"cmd_{dev}"] = cmd_rec[idx, d].copy()
+            units[f"cmd_{dev}"] = "N"
+            if valve:
+                sig[f"damping_{dev}"] = coef_rec[idx, d].copy()
+                units[f"damping_{dev}"] = "N s/m"
+                sig[f"force_{dev}"] = coef_rec[idx, d] * sig[f"vrel_{dev}"]
+            else:
+                sig[f"force_{dev}"] = Xs[:, 2 * n + d].copy()
+            units[f"force_{dev}"] = "N"
+    tags = fm.model.wheel_names
+    keep = times >= float(lead_in_s) - 1e-12
+    loads = np.column_stack([sig[f"wheel_load_{x}"] for x in tags])
+    below = loads < 0.0
+    lifted = {tag: {"releases": 0, "time_s": float(np.sum(below[:, k]) * h * every),
+                    "min_normal_force_n": float(loads[:, k].min())}
+              for k, tag in enumerate(tags) if below[:, k].any()}
+    flanges = fm.flanges
+    contact_y = flanges.contact_point_lateral(shim) - centre
+    lateral = lateral_summary(sig, flanges.forces(shim) if F_fl is not None else None,
+                              contact_y, keep, fm.vehicle, lin.static_loads,
+                              fm.model.contacts[tags[0]].normal_slope, lifted)
+    units.update({k: ("-" if k.startswith("y_over_q") else "m" if k.startswith("y_rel")
+                      else "N") for k in sig
+                  if k.startswith(("flange_force_", "y_over_q_", "y_rel_contact"))})
+    clearance = fm.vehicle.wheelset.flange_clearance
+    reasons = list(lateral.validity.reasons)
+    if F_fl is None and lateral.max_lateral_excursion_m > clearance:
+        reasons.append(f"lateral excursion {lateral.max_lateral_excursion_m * 1e3:.2f} mm beyond "
+                       f"the flange clearance {clearance * 1e3:.2f} mm (no flange contact in "
+                       "the linearised formulation)")
+    if reasons != list(lateral.validity.reasons):
+        import dataclasses
+
+        lateral = dataclasses.replace(lateral, validity=dataclasses.replace(
+            lateral.validity, valid=False, reasons=tuple(reasons)))
+    if lifted:
+        worst = min(lifted, key=lambda k: lifted[k]["min_normal_force_n"])
+        warnings.warn(f"linearised run outside its validity: the linear contact pulls (wheel "
+                      f"{worst} down to {lifted[worst]['min_normal_force_n']:.0f} N; wheels "
+                      f"{', '.join(lifted)})", UserWarning, stacklevel=3)
+    elif not lateral.validity.valid:
+        warnings.warn("linearised run outside its validity: " + "; ".join(reasons),
+                      UserWarning, stacklevel=3)
+    sim_time = (X.shape[0] - 1) * h
+    min_load = float(loads.min())
+    diagnostics = RunDiagnostics(
+        analysis_start_s=float(lead_in_s), duration_s=float(sim_time - lead_in_s),
+        static_wheel_loads_n=lin.static_loads, min_wheel_load_n=min_load,
+        min_linear_wheel_load_n=min_load, contact=ContactLoss(lifted),
+        floor_sensors=fm.sensors.floor_positions,
+        carbody_reference_m=fm.sensors.reference_point,
+        flange_clearance_exceeded=lateral.max_lateral_excursion_m > clearance,
+        lateral=lateral, wall_time_s=wall,
+        realtime_factor=sim_time / wall if wall > 0 else math.inf,
+        steps=X.shape[0] - 1,
+        steps_per_s=(X.shape[0] - 1) / wall if wall > 0 else math.inf,
+        callback_time_s=0.0, callback_share=0.0,
+        solver_statistics={"cpu_time_s": float(cpu), "callback_time_s": 0.0,
+                           "newton_iterations": 0, "newton_iterations_per_step": 0.0,
+                           "jacobian_updates": 0, "setup_time_s": float(setup_s)})
+    meta: dict[str, Any] = {**fm.metadata(), **diagnostics.to_dict(), **(metadata or {})}
+    meta["linearised"] = {
+        "states": int(X.shape[1]), "coordinates": n,
+        "rail_inputs": "lateral and vertical offsets of the eight contacts: vertical, "
+                       "alignment, cross_level and gauge channels",
+        "discretisation": "exact (matrix exponential), rail offsets first-order hold, "
+                          "commands zero-order hold" + (", valve forces first-order hold "
+                                                        "with the step end implicit"
+                                                        if valve else ""),
+        "setup_time_s": float(setup_s), "loop_cpu_time_s": float(cpu)}
+    return SimulationResult(times, sig, units, meta, diagnostics)
