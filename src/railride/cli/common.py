@@ -136,6 +136,19 @@ def actuator_level(text: str) -> float:
     return value
 
 
+def add_vehicle_formulation_arg(p: argparse.ArgumentParser) -> None:
+    """``--vehicle-formulation``: the 3-D run as Exudyn's multibody integration or as the
+    vehicle linearised about its static state."""
+    from ..fmbs.settings import VEHICLE_FORMULATIONS
+
+    p.add_argument("--vehicle-formulation", choices=VEHICLE_FORMULATIONS,
+                   default=VEHICLE_FORMULATIONS[0],
+                   help="multibody: Exudyn's time integration of the nonlinear vehicle (the "
+                        "reference, default); linearised: the vehicle linearised about its "
+                        "static state, stepped as a linear system with the track and the "
+                        "controller in the loop (no loss of contact; docs/speed.md)")
+
+
 def add_formulation_args(p: argparse.ArgumentParser) -> None:
     """``--carbody-formulation`` and ``--suspension-formulation``: the equations of the
     flexible car body and of the suspension in the 3-D model."""

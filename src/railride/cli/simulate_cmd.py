@@ -14,7 +14,7 @@ from ..results import write_json_atomic
 from ..schemes import SCHEME_NAMES as SCHEMES
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
-                     add_formulation_args, add_track_args, add_vehicle_args, build_track,
+                     add_formulation_args, add_track_args, add_vehicle_formulation_arg, add_vehicle_args, build_track,
                      positive_arg, print_comfort_table, speed_ms, track_metadata)
 
 DEFAULT_DURATION_S = 30.0
@@ -53,6 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "truncation (3d)")
     add_actuator_weight_arg(p)
     add_formulation_args(p)
+    add_vehicle_formulation_arg(p)
     p.add_argument("--controller-hz", type=float, default=1000.0,
                    help="controller rate [Hz] (a whole number of solver steps per sample)")
     p.add_argument("--sensor", metavar="X,Y", action="append", default=[],
@@ -142,7 +143,8 @@ def _settings(args: argparse.Namespace, controlled: bool):
         CONTROLLED_STEP_S if controlled else SolverSettings().step_s)
     settings = SolverSettings(step_s=positive_arg(step, "--step-s", "s"),
                               carbody_formulation=args.carbody_formulation,
-                              suspension_formulation=args.suspension_formulation)
+                              suspension_formulation=args.suspension_formulation,
+                              vehicle_formulation=args.vehicle_formulation)
     if controlled:
         ratio = 1.0 / (args.controller_hz * settings.step_s)
         if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9:

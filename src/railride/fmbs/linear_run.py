@@ -41,6 +41,7 @@ from .control_hook import measurement_terms
 from .diagnostics import ContactLoss, RunDiagnostics
 from .flange import lateral_summary
 from .inputs import RailInputs
+from .linear_loop import modal_form, step_dense, step_modal
 from .linear_system import SPLIT, LinearisedVehicle, discretise_foh_zoh, linearised_vehicle
 from .sensors import collect_signals
 
@@ -83,9 +84,29 @@ def _measurement_rows(lin: LinearisedVehicle, fm, names) -> tuple[np.ndarray, ..
     return tuple(rows)
 
 
+def _fusable(controller, ctrl_every: int, nd: int) -> bool:
+    """A :class:`railride.control.Controller` without a semi-active law, sampled at every
+    step, whose measurements are all sensors: linear, so it joins the sampled plant."""
+    from ..control import Controller
+
+    return (isinstance(controller, Controller) and controller.semi_active is None
+            and ctrl_every == 1
+            and len(controller.matrices.sensor_names) == len(controller.measurement_names))
+
+
 def run_linearised(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                    perturb=None) -> SimulationResult:
-    """Run ``fm`` over ``rails`` as the linear system (module docstring).
+    """Run ``fm`` over ``rails`` as the linear system (module docstring); BLAS on one
+    thread (the matrices are a few hundred rows: more threads only contend)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(1):
+        return _run(fm, rails, lead_in_s, metadata, perturb)
+
+
+def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
+         perturb=None) -> SimulationResult:
+    """The run (:func:`run_linearised`).
 
     Raises
     ------
@@ -160,7 +181,7 @@ def run_linearised(fm, rails: RailInputs, lead_in_s: float, metadata: dict | Non
     x = np.zeros(nx)
     x[:n], x[n:2 * n] = x0_q, x0_v
     X[0] = x
-    hook = None
+    ctrl_every = 1
     if act is not None:
         every = act.dt_s / h
         ctrl_every = int(round(every))
@@ -189,10 +210,40 @@ def run_linearised(fm, rails: RailInputs, lead_in_s: float, metadata: dict | Non
         g_x, b_fl, up, low, k_f = fl
         F_fl = np.zeros((n_steps + 1, 4))
         f_fl = np.zeros(4)
+    fused = act is None or _fusable(act.controller, ctrl_every, nd)
     cpu0 = _time.process_time()
     t0 = _time.perf_counter()
     command = np.zeros(nd)
-    for c0 in range(0, n_steps, CHUNK):
+    if fused:
+        # passive, or a linear controller at every step: one sampled closed loop
+        phi, g0, g1 = ad, bo0, bo1
+        nc = 0
+        if act is not None:
+            Ak, Bk, Ck, Dk = controller.matrices.linear_loop()
+            nc = Ak.shape[0]
+            phi = np.block([[ad + bw0 @ Dk @ m_x, bw0 @ Ck], [Bk @ m_x, Ak]])
+            g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
+            g1 = np.vstack([bo1, np.zeros((nc, 16))])
+        z0 = np.concatenate([x, np.zeros(nc)])
+        flz = None
+        if fl is not None:
+            flz = (np.hstack([g_x, np.zeros((4, nc))]), np.vstack([b_fl, np.zeros((nc, 4))]),
+                   up, low, k_f)
+        modal = modal_form(phi) if fm.settings.linear_modal else None
+        setup_s += _time.perf_counter() - t0
+        cpu0 = _time.process_time()
+        t0 = _time.perf_counter()
+        res = (step_modal(modal, g0, g1, off, z0, flz) if modal is not None else
+               step_dense(phi, g0, g1, off, z0, flz))
+        Z, F_fl_z = res
+        X = Z[:, :nx]
+        if fl is not None:
+            F_fl = F_fl_z
+        if act is not None:
+            meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T
+            cmd_rec[1:] = Z[:-1, nx:] @ Ck.T + meas @ Dk.T
+            controller.state = Z[-1, nx:].copy()
+    for c0 in range(0, n_steps if not fused else 0, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
         if act is None and fl is None:
@@ -245,7 +296,7 @@ def run_linearised(fm, rails: RailInputs, lead_in_s: float, metadata: dict | Non
     cpu = _time.process_time() - cpu0
     if not np.all(np.isfinite(X)):
         raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop)")
-    if fl is not None:
+    if fl is not None and not fused:
         g = X[-1] @ g_x.T
         F_fl[-1] = k_f * (np.maximum(g - up[-1], 0.0) + np.minimum(g - low[-1], 0.0))
     return _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,

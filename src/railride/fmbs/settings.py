@@ -51,6 +51,9 @@ class SolverSettings:
         (the vehicle linearised about its static state as a linear time-invariant system,
         discretised exactly and stepped with the track and the controller in the loop,
         :mod:`railride.fmbs.linear_run`; no loss of contact, no flange contact)
+    linear_modal : the linearised run steps the sampled system in modal coordinates
+        (element-wise, :mod:`railride.fmbs.linear_loop`; ``False``: dense matrices, the
+        reference of that module's tests)
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """
@@ -65,6 +68,7 @@ class SolverSettings:
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
     timers: bool = False
     vehicle_formulation: str = VEHICLE_FORMULATIONS[0]
+    linear_modal: bool = True
 
     def __post_init__(self) -> None:
         from ..carbody_fe.ffrf import FORMULATIONS

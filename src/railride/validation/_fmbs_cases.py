@@ -268,7 +268,8 @@ def run_fmbs_case(case: dict[str, Any]) -> dict[str, Any]:
 
 
 def _settings(common: dict[str, Any]):
-    """The 3-D solver settings of a case (step, car-body and suspension formulation)."""
+    """The 3-D solver settings of a case (step, car-body, suspension and vehicle
+    formulation)."""
     from ..fmbs import SolverSettings
 
     default = SolverSettings()
@@ -276,7 +277,9 @@ def _settings(common: dict[str, Any]):
                           carbody_formulation=common.get("carbody_formulation",
                                                          default.carbody_formulation),
                           suspension_formulation=common.get("suspension_formulation",
-                                                            default.suspension_formulation))
+                                                            default.suspension_formulation),
+                          vehicle_formulation=common.get("vehicle_formulation",
+                                                         default.vehicle_formulation))
 
 
 def _stability(vehicle: Vehicle, flexible: Any, common: dict[str, Any],
