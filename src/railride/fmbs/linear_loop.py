@@ -1,15 +1,20 @@
-"""Fast stepping of a sampled linear system with the rail inputs and the flange stops.
+"""Fast stepping of a sampled linear system with the rail inputs and the few nonlinear
+elements the linearisation keeps.
 
-``z[k+1] = Phi z[k] + G0 o[k] + G1 o[k+1] - B_f f[k]`` with ``f[k]`` the four flange
-forces of the state at the step's start (dead band, :mod:`railride.fmbs.flange`). The
-system is taken to modal coordinates (``Phi = V diag(lam) V^-1``, complex), so that a step
-is an element-wise product instead of a dense matrix product; without flange contact a
-whole stretch is one first-order recursion per mode (``scipy.signal.lfilter``). The modal
-form is used only where ``V`` is well conditioned (:data:`MAX_CONDITION`); otherwise the
-dense recursion runs. :func:`step_dense` is the reference the tests compare it with.
+``z[k+1] = Phi z[k] + G0 o[k] + G1 o[k+1] + B_c f(Y_c z[k], k)`` with ``f`` the forces of
+:class:`Corrections` evaluated on the state at the step's start and held over the step
+(ZOH): the flange stops (dead band, :mod:`railride.fmbs.flange`) and the second-order
+length change of the stiff rods (:mod:`railride.fmbs.linear_system`). The system is taken
+to modal coordinates (``Phi = V diag(lam) V^-1``, complex), so that a step is an
+element-wise product instead of a dense matrix product; without corrections a whole
+stretch is one first-order recursion per mode (``scipy.signal.lfilter``). The modal form is
+used only where ``V`` is well conditioned (:data:`MAX_CONDITION`); otherwise the dense
+recursion runs. :func:`step_dense` is the reference the tests compare it with.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.signal import lfilter
@@ -20,33 +25,94 @@ CHUNK = 2000
 """Steps whose input terms are formed in one matrix product."""
 
 
-def step_dense(phi, g0, g1, off, z0, flange=None):
-    """The recursion with dense matrices; returns ``(Z, F)`` (states and flange forces)."""
+@dataclass(frozen=True)
+class Corrections:
+    """Nonlinear forces held over each step: ``f = forces(Y z, k)``, entering as ``B f``.
+
+    Attributes
+    ----------
+    rows : ``Y``, ``(4 + 3 n_r, nz)``: contact-point lateral displacement of the four
+        wheelsets [m], then the relative displacement of each rod's ends [m]
+    cols : ``B``, ``(nz, 4 + 3 n_r)``: state change over a step per unit force held over
+        it (flange force against the displacement, rod end force)
+    up, low : flange stop positions relative to the static state, ``(n_steps + 1, 4)`` [m]
+    k_f : flange stiffness [N/m]
+    axis : unit axis of each rod at the static state, ``(n_r, 3)``
+    k_over_2l : ``k / (2 L)`` of each rod [N/m^2]
+    """
+
+    rows: np.ndarray
+    cols: np.ndarray
+    up: np.ndarray
+    low: np.ndarray
+    k_f: float
+    axis: np.ndarray
+    k_over_2l: np.ndarray
+
+    def padded(self, n_extra: int) -> "Corrections":
+        """The same with ``n_extra`` further states (a controller's) that it does not touch."""
+        m = self.rows.shape[0]
+        return Corrections(np.hstack([self.rows, np.zeros((m, n_extra))]),
+                           np.vstack([self.cols, np.zeros((n_extra, m))]), self.up, self.low,
+                           self.k_f, self.axis, self.k_over_2l)
+
+    def __post_init__(self) -> None:
+        # each rod's end force is a quadratic form of its d: rod_c = d' Q_c d with
+        # Q_c = (k / 2L) (3 a_c a a' - a_c I - a e_c' - e_c a'); evaluated as one matrix
+        # product with the six products d_p d_q (p <= q) of every rod
+        n_r = self.axis.shape[0]
+        pairs = [(p, q) for p in range(3) for q in range(p, 3)]
+        i1 = np.array([3 * i + p for i in range(n_r) for p, _ in pairs], dtype=int)
+        i2 = np.array([3 * i + q for i in range(n_r) for _, q in pairs], dtype=int)
+        hs = np.zeros((3 * n_r, 6 * n_r))
+        eye = np.eye(3)
+        for i in range(n_r):
+            a = self.axis[i]
+            for c in range(3):
+                qc = self.k_over_2l[i] * (3 * a[c] * np.outer(a, a) - a[c] * eye
+                                          - np.outer(a, eye[c]) - np.outer(eye[c], a))
+                for j, (p, q) in enumerate(pairs):
+                    hs[3 * i + c, 6 * i + j] = qc[p, q] if p == q else 2 * qc[p, q]
+        object.__setattr__(self, "_i1", i1)
+        object.__setattr__(self, "_i2", i2)
+        object.__setattr__(self, "_hs", hs)
+
+    def forces(self, y: np.ndarray, k: int) -> np.ndarray:
+        """Forces for the readings ``y = Y z`` at step ``k``: the flange forces (positive on
+        the left flange, acting against the displacement) and each rod's end force of the
+        cubic term of its energy ``(k / 2L) (a . d) |d_perp|^2``,
+        ``-(k / 2L) (|d_perp|^2 a + 2 (a . d) d_perp)``."""
+        out = np.empty(y.size)
+        g = y[:4]
+        out[:4] = self.k_f * (np.minimum(np.maximum(g, self.low[k]), self.up[k]) - g)
+        if y.size > 4:
+            d = y[4:]
+            out[4:] = self._hs @ (d[self._i1] * d[self._i2])
+        return out
+
+
+def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None):
+    """The recursion with dense matrices; returns ``(Z, F)``, the states and the forces of
+    the corrections at every step (``F`` with zero columns without corrections)."""
     n_steps = off.shape[0] - 1
     Z = np.empty((n_steps + 1, phi.shape[0]))
-    F = np.zeros((n_steps + 1, 4))
+    F = np.zeros((n_steps + 1, 0 if corr is None else corr.rows.shape[0]))
     z = np.array(z0, dtype=float)
     Z[0] = z
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ g0.T + off[c0 + 1:c1 + 1] @ g1.T
         for k in range(c0, c1):
-            z = phi @ z + w[k - c0]
-            if flange is not None:
-                f = _flange_force(flange, Z[k], k)
+            if corr is not None:
+                f = corr.forces(corr.rows @ z, k)
                 F[k] = f
-                if f.any():
-                    z -= flange[1] @ f
+                z = phi @ z + w[k - c0] + corr.cols @ f
+            else:
+                z = phi @ z + w[k - c0]
             Z[k + 1] = z
-    if flange is not None:
-        F[-1] = _flange_force(flange, Z[-1], n_steps)
+    if corr is not None:
+        F[-1] = corr.forces(corr.rows @ z, n_steps)
     return Z, F
-
-
-def _flange_force(flange, z, k):
-    g_x, _b, up, low, k_f = flange
-    g = g_x @ z
-    return k_f * (np.maximum(g - up[k], 0.0) + np.minimum(g - low[k], 0.0))
 
 
 def modal_form(phi: np.ndarray):
@@ -62,7 +128,7 @@ def modal_form(phi: np.ndarray):
     return lam, V, Vi
 
 
-def step_modal(modal, g0, g1, off, z0, flange=None):
+def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
     """The same recursion in modal coordinates (module docstring), ``modal`` from
     :func:`modal_form`."""
     lam, V, Vi = modal
@@ -73,31 +139,26 @@ def step_modal(modal, g0, g1, off, z0, flange=None):
     Z[0] = z0
     zm = Vi @ np.asarray(z0, dtype=float)
     buf = np.empty((CHUNK, nz), dtype=complex)          # modal states of one chunk
-    F = np.zeros((n_steps + 1, 4))
-    if flange is not None:
-        g_x, b_f, up, low, k_f = flange
-        gm = g_x @ V                       # contact-point lateral per modal coordinate
-        bm = Vi @ b_f
+    F = np.zeros((n_steps + 1, 0 if corr is None else corr.rows.shape[0]))
+    if corr is not None:
+        ym, bm = corr.rows @ V, Vi @ corr.cols
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         m = c1 - c0
         w = off[c0:c1] @ h0.T + off[c0 + 1:c1 + 1] @ h1.T      # (steps, nz) complex
-        if flange is None:
+        if corr is None:
             # one first-order recursion per mode over the chunk, from its start state
             for j in range(nz):
                 buf[:m, j], _ = lfilter([1.0], [1.0, -lam[j]], w[:, j], zi=[lam[j] * zm[j]])
         else:
+            forces = corr.forces
             for k in range(c0, c1):
-                g = (gm @ zm).real
-                f = k_f * (np.maximum(g - up[k], 0.0) + np.minimum(g - low[k], 0.0))
-                zm = lam * zm + w[k - c0]
-                if f.any():
-                    F[k] = f
-                    zm -= bm @ f
+                f = forces((ym @ zm).real, k)
+                F[k] = f
+                zm = lam * zm + w[k - c0] + bm @ f
                 buf[k - c0] = zm
         zm = buf[m - 1].copy()
         Z[c0 + 1:c1 + 1] = (buf[:m] @ V.T).real
-    if flange is not None:
-        g = Z[-1] @ flange[0].T
-        F[-1] = k_f * (np.maximum(g - up[-1], 0.0) + np.minimum(g - low[-1], 0.0))
+    if corr is not None:
+        F[-1] = corr.forces(corr.rows @ Z[-1], n_steps)
     return Z, F

@@ -42,7 +42,8 @@ from .diagnostics import ContactLoss, RunDiagnostics
 from .flange import lateral_summary
 from .inputs import RailInputs
 from .linear_loop import modal_form, step_dense, step_modal
-from .linear_system import SPLIT, LinearisedVehicle, discretise_foh_zoh, linearised_vehicle
+from .linear_system import (SPLIT, LinearisedVehicle, corrections, discretise_foh_zoh,
+                            linearised_vehicle)
 from .sensors import collect_signals
 
 CHUNK = 2000
@@ -173,7 +174,7 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     Sao = B_o[n:2 * n]
     Sae = minv @ b_el if valve else np.zeros((n, 0))
     off = rail_offsets(rails, fm)
-    fl = _flange_terms(fm, lin, rails, nx, A, h)
+    corr = corrections(fm, lin, rails, nx, A, h)
     setup_s = _time.perf_counter() - t_build
 
     # ---- the loop -------------------------------------------------------------------------
@@ -206,10 +207,8 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             ce_x = np.hstack([np.zeros((len(elements), n)), ce])
             ce_be1 = ce_x @ be1
             pick = np.repeat(np.arange(nd), 2)
-    if fl is not None:
-        g_x, b_fl, up, low, k_f = fl
-        F_fl = np.zeros((n_steps + 1, 4))
-        f_fl = np.zeros(4)
+    F_c = np.zeros((n_steps + 1, corr.rows.shape[0]))
+    f_c = np.zeros(corr.rows.shape[0])
     fused = act is None or _fusable(act.controller, ctrl_every, nd)
     cpu0 = _time.process_time()
     t0 = _time.perf_counter()
@@ -225,20 +224,15 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
             g1 = np.vstack([bo1, np.zeros((nc, 16))])
         z0 = np.concatenate([x, np.zeros(nc)])
-        flz = None
-        if fl is not None:
-            flz = (np.hstack([g_x, np.zeros((4, nc))]), np.vstack([b_fl, np.zeros((nc, 4))]),
-                   up, low, k_f)
+        flz = corr.padded(nc)
         modal = modal_form(phi) if fm.settings.linear_modal else None
         setup_s += _time.perf_counter() - t0
         cpu0 = _time.process_time()
         t0 = _time.perf_counter()
         res = (step_modal(modal, g0, g1, off, z0, flz) if modal is not None else
                step_dense(phi, g0, g1, off, z0, flz))
-        Z, F_fl_z = res
+        Z, F_c = res
         X = Z[:, :nx]
-        if fl is not None:
-            F_fl = F_fl_z
         if act is not None:
             meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T
             cmd_rec[1:] = Z[:-1, nx:] @ Ck.T + meas @ Dk.T
@@ -246,24 +240,9 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     for c0 in range(0, n_steps if not fused else 0, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
-        if act is None and fl is None:
-            for k in range(c0, c1):
-                x = ad @ x + w[k - c0]
-                X[k + 1] = x
-            continue
         for k in range(c0, c1):
-            if fl is not None:    # flange stops, force of the step's start held over it
-                g = g_x @ x
-                np.maximum(g - up[k], 0.0, out=f_fl)
-                f_fl += np.minimum(g - low[k], 0.0)
-                f_fl *= k_f
-                F_fl[k] = f_fl
-            if act is None:
-                x = ad @ x + w[k - c0]
-                if fl is not None and f_fl.any():
-                    x -= b_fl @ f_fl
-                X[k + 1] = x
-                continue
+            f_c = corr.forces(corr.rows @ x, k)      # held over the step
+            F_c[k] = f_c
             if k % ctrl_every == 0:
                 meas = m_x @ x + m_o @ off[k]
                 if valve:
@@ -286,8 +265,7 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                 x = z + be1 @ f_el
             else:
                 x = ad @ x + w[k - c0] + bw0 @ command
-            if fl is not None and f_fl.any():
-                x -= b_fl @ f_fl
+            x += corr.cols @ f_c
             X[k + 1] = x
         if not np.all(np.isfinite(x)):
             raise SolverError(f"linearised run of the 3-D vehicle diverged by t = {c1 * h:.3f} s "
@@ -296,42 +274,13 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     cpu = _time.process_time() - cpu0
     if not np.all(np.isfinite(X)):
         raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop)")
-    if fl is not None and not fused:
-        g = X[-1] @ g_x.T
-        F_fl[-1] = k_f * (np.maximum(g - up[-1], 0.0) + np.minimum(g - low[-1], 0.0))
+    if not fused:
+        F_c[-1] = corr.forces(corr.rows @ X[-1], n_steps)
+    F_fl = -F_c[:, :4] if fm.flanges.enabled else None      # stop force, positive on the left
     return _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
                    cmd_rec if act is not None else None,
                    coef_rec if valve else None, wall, cpu, setup_s,
-                   F_fl if fl is not None else None)
-
-
-def _flange_terms(fm, lin: LinearisedVehicle, rails: RailInputs, nx: int, A: np.ndarray,
-                  h: float):
-    """Flange stops (:mod:`railride.fmbs.flange`) in the loop: ``(g_x, b_fl, up, low, k_f)``
-    with ``g = g_x x`` the wheelsets' contact-point lateral displacements from the static
-    state (``up``, ``low`` relative to it), ``b_fl`` the
-    state change over a step per unit stop force held over it (ZOH; the force acts
-    against ``g``), the stop positions per step; ``None`` without flanges."""
-    from .flange import LATERAL, ROLL
-
-    flanges = fm.flanges
-    if not flanges.enabled:
-        return None
-    mbs, n = fm.mbs, lin.n
-    rows = np.zeros((4, lin.basis.shape[0]))
-    for i, node in enumerate(fm.model.wheelset_nodes):
-        i0 = mbs.GetNodeODE2Index(node)
-        rows[i, i0 + LATERAL] = 1.0
-        rows[i, i0 + ROLL] = flanges.wheel_radius
-    g_q = rows @ lin.basis                                   # (4, n)
-    g_x = np.zeros((4, nx))
-    g_x[:, :n] = g_q
-    B = np.zeros((nx, 4))
-    B[n:2 * n] = np.linalg.solve(lin.M, g_q.T)
-    _, _, _, b_fl = discretise_foh_zoh(A, np.zeros((nx, 0)), B, h)
-    up, low = flanges.stop_positions(rails.y)
-    g0 = rows @ lin.q_static                                  # static contact-point offsets
-    return g_x, b_fl, up - g0, low - g0, float(flanges.stiffness)
+                   F_fl)
 
 
 def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
@@ -399,8 +348,6 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
                        f"the flange clearance {clearance * 1e3:.2f} mm (no flange contact in "
                        "the linearised formulation)")
     if reasons != list(lateral.validity.reasons):
-        import dataclasses
-
         lateral = dataclasses.replace(lateral, validity=dataclasses.replace(
             lateral.validity, valid=False, reasons=tuple(reasons)))
     if lifted:

@@ -23,17 +23,22 @@ Exudyn system at the static equilibrium on the rails at t = 0:
   :func:`railride.fmbs.sensors.collect_signals` with the same names and conventions as the
   multibody run.
 
-What is left out (the price of the formulation): the change of the geometry with the
-motion (rotations of a few mrad; the second-order roll term of the contact, ~1 kN of
-wheel load on a cross-level input; the traction rods' ``s^2 / 2L``), loss of contact (the
-linear contact never lifts: the run warns when a normal force goes negative) and the
-flange stops (inactive inside the clearance: the run warns when an excursion exceeds it).
+Kept nonlinear (forces evaluated each step, :mod:`railride.fmbs.linear_loop`): the flange
+stops (dead band) and, optionally (``SolverSettings.linear_rod_terms``), the cubic term of
+the stiff rods' energy: a traction rod of length ``L`` whose ends move across it by a
+stroke ``s`` lengthens by ``s^2 / 2L``, a force of hundreds of newtons on a few-millimetre
+stroke (linearised, it takes a four-channel run of the flexible car about 1 % from the
+multibody Wk RMS, as :mod:`railride.fmbs.linear_suspension` found). Left out (the price of the formulation): the rest of the change of the geometry
+with the motion (rotations of a few mrad; the second-order roll term of the contact) and
+loss of contact (the linear contact never lifts: the run warns when a normal force goes
+negative).
 The quadratic velocity terms of the flexible body are dropped, as in the constant-mass
 formulation.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import exudyn as exu
@@ -41,6 +46,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from .assembly import to_axle_frame
+from .linear_loop import Corrections
 from .eigen import _linearise
 from .sensors import device_dampers
 from .simulate import FmbsVehicle
@@ -93,6 +99,7 @@ class LinearisedVehicle:
     ext : extension rate of every damper element per unit velocity, name -> ``(n,)``
     sensors : the linear sensor map
     static_loads : static wheel loads [N]
+    rods : the stiff rods (:class:`Rods`)
     """
 
     M: np.ndarray
@@ -104,6 +111,7 @@ class LinearisedVehicle:
     ext: dict[str, np.ndarray]
     sensors: SensorMap
     static_loads: dict[str, float]
+    rods: "Rods"
 
     @property
     def n(self) -> int:
@@ -205,6 +213,58 @@ def sensor_map(fm: FmbsVehicle, basis: np.ndarray) -> SensorMap:
     return SensorMap(numbers, sizes, y0, jac["q"], jac["v"], jac["a"], jo)
 
 
+@dataclass(frozen=True)
+class Rods:
+    """The stiff rods (traction rods and links) whose second-order length change the run
+    keeps (:mod:`railride.fmbs.linear_loop`).
+
+    Attributes
+    ----------
+    names : element names
+    jd : relative displacement of the ends (end 1 minus end 0) per unit independent
+        coordinate, ``(3 n_r, n)`` [m]
+    axis : unit axis at the static state, ``(n_r, 3)``
+    length : length at the static state [m]
+    stiffness : axial stiffness [N/m]
+    """
+
+    names: tuple[str, ...]
+    jd: np.ndarray
+    axis: np.ndarray
+    length: np.ndarray
+    stiffness: np.ndarray
+
+
+def rods(fm: FmbsVehicle, basis: np.ndarray, prefixes: tuple[str, ...]) -> Rods:
+    """Rod elements (names starting with ``prefixes``) linearised about the current state:
+    ``Displacement`` of the connector (``p1 - p0``) by central differences."""
+    mbs, sd = fm.mbs, fm.mbs.systemData
+    cur = exu.ConfigurationType.Current
+    disp = exu.OutputVariableType.Displacement
+    names = tuple(nm for nm in fm.model.elements if nm.startswith(prefixes))
+    objs = [fm.model.elements[nm] for nm in names]
+
+    def read() -> np.ndarray:
+        return np.concatenate([np.asarray(mbs.GetObjectOutput(o, disp, configuration=cur))
+                               for o in objs])
+
+    q0 = np.array(sd.GetODE2Coordinates(configuration=cur))
+    d0 = read().reshape(-1, 3)
+    eps = 1.0e-6
+    jd = np.empty((3 * len(objs), basis.shape[1]))
+    try:
+        for i in range(basis.shape[1]):
+            sd.SetODE2Coordinates(q0 + eps * basis[:, i], configuration=cur)
+            yp = read()
+            sd.SetODE2Coordinates(q0 - eps * basis[:, i], configuration=cur)
+            jd[:, i] = (yp - read()) / (2 * eps)
+    finally:
+        sd.SetODE2Coordinates(q0, configuration=cur)
+    length = np.linalg.norm(d0, axis=1)
+    k = np.array([float(mbs.GetObjectParameter(o, "stiffness")) for o in objs])
+    return Rods(names, jd, d0 / length[:, None], length, k)
+
+
 def linearised_vehicle(fm: FmbsVehicle) -> LinearisedVehicle:
     """Linearise ``fm`` about its current state (call after ``static_equilibrium``)."""
     m, k, d, nullspace = _linearise(fm)
@@ -216,8 +276,10 @@ def linearised_vehicle(fm: FmbsVehicle) -> LinearisedVehicle:
     for name, s in fm.sensors.damper.items():
         rows = smap.rows(s)
         ext[name] = fm.model.element_axis[name] @ smap.jv[rows]
+    from .linear_suspension import ROD_ELEMENTS
+
     return LinearisedVehicle(m, k, d, basis, q_s, offset_columns(fm, basis), ext, smap,
-                             fm.wheel_loads())
+                             fm.wheel_loads(), rods(fm, basis, ROD_ELEMENTS))
 
 
 def discretise_foh_zoh(A: np.ndarray, B_foh: np.ndarray, B_zoh: np.ndarray, h: float
@@ -240,3 +302,40 @@ def discretise_foh_zoh(A: np.ndarray, B_foh: np.ndarray, B_zoh: np.ndarray, h: f
     g1 = e[:nx, nx + nu + nw:]                    # int_0^h e^{A(h-s)} B s/h ds
     bw = e[:nx, nx + nu:nx + nu + nw]
     return ad, g0 - g1, g1, bw
+
+
+def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.ndarray,
+                h: float) -> Corrections:
+    """The flange stops and the rods' second-order terms (:class:`~railride.fmbs.
+    linear_loop.Corrections`) for the plant's states ``x``: readings, ZOH columns, stops
+    relative to the static state."""
+    from .flange import LATERAL, ROLL
+
+    flanges = fm.flanges
+    mbs, n = fm.mbs, lin.n
+    rows = np.zeros((4, lin.basis.shape[0]))
+    for i, node in enumerate(fm.model.wheelset_nodes):
+        i0 = mbs.GetNodeODE2Index(node)
+        rows[i, i0 + LATERAL] = 1.0
+        rows[i, i0 + ROLL] = flanges.wheel_radius
+    g_q = rows @ lin.basis                                   # (4, n)
+    r = lin.rods
+    if not fm.settings.linear_rod_terms:        # the flange stops only
+        r = dataclasses.replace(r, names=(), jd=np.zeros((0, n)), axis=np.zeros((0, 3)),
+                                length=np.zeros(0), stiffness=np.zeros(0))
+    y_q = np.vstack([g_q, r.jd])
+    Y = np.zeros((y_q.shape[0], nx))
+    Y[:, :n] = y_q
+    # generalised force per unit force: the flange acts against g, a rod force on its ends
+    gen = np.hstack([g_q.T, r.jd.T])
+    B = np.zeros((nx, gen.shape[1]))
+    B[n:2 * n] = np.linalg.solve(lin.M, gen)
+    _, _, _, b = discretise_foh_zoh(A, np.zeros((nx, 0)), B, h)
+    if flanges.enabled:
+        up, low = flanges.stop_positions(rails.y)
+        g0 = rows @ lin.q_static                              # static contact-point offsets
+        up, low, k_f = up - g0, low - g0, float(flanges.stiffness)
+    else:
+        up = np.full((rails.y.shape[0], 4), np.inf)
+        low, k_f = -up, 0.0
+    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness / (2.0 * r.length))

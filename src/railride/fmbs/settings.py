@@ -54,6 +54,11 @@ class SolverSettings:
     linear_modal : the linearised run steps the sampled system in modal coordinates
         (element-wise, :mod:`railride.fmbs.linear_loop`; ``False``: dense matrices, the
         reference of that module's tests)
+    linear_rod_terms : the linearised run keeps the cubic term of the stiff rods' energy
+        (their ``s^2 / 2L`` length change and the geometric effect of their dynamic tension,
+        :mod:`railride.fmbs.linear_loop`); off by default: it brings the flexible car's
+        four-channel Wk RMS closer to the multibody run's but the rigid car's and the
+        controlled runs' device forces further (docs/speed.md)
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """
@@ -69,6 +74,7 @@ class SolverSettings:
     timers: bool = False
     vehicle_formulation: str = VEHICLE_FORMULATIONS[0]
     linear_modal: bool = True
+    linear_rod_terms: bool = False
 
     def __post_init__(self) -> None:
         from ..carbody_fe.ffrf import FORMULATIONS
