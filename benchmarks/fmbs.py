@@ -6,7 +6,10 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
 * variants: rigid car body, flexible car body as Exudyn's ``ObjectFFRFreducedOrder``
   (``ffrf``, the reference) and as the constant-mass small-rotation body
   (``constant-mass``), and the rigid and constant-mass ones with the suspension as one
-  linear element (``+linear-suspension``, railride.fmbs.linear_suspension), each passive
+  linear element (``+linear-suspension``, railride.fmbs.linear_suspension), and the rigid
+  and constant-mass vehicles linearised about their static state and run as a linear
+  system (``+linearised``, railride.fmbs.linear_run; its real-time factor is that of the
+  stepping loop, the linearisation and discretisation are ``setup_time_s``), each passive
   and with the validation's H-infinity active-secondary
   controller at 1 kHz in the step callback (designed as ``railride validate`` designs it:
   design model ``matched``, i.e. the FE-matched simplified model for the flexible car and
@@ -58,13 +61,18 @@ from railride.validation.fmbs_validation import ValidationConfig, design_carbody
 from railride.vehicle import load_vehicle
 
 TRACK = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}   # the validation's default
-VARIANTS = (("rigid", False, "ffrf", "connectors"), ("ffrf", True, "ffrf", "connectors"),
-            ("constant-mass", True, "constant-mass", "connectors"),
-            ("rigid+linear-suspension", False, "ffrf", "linear"),
-            ("constant-mass+linear-suspension", True, "constant-mass", "linear"))
-"""(name, flexible car body, car-body formulation, suspension formulation)."""
+VARIANTS = (("rigid", False, "ffrf", "connectors", "multibody"),
+            ("ffrf", True, "ffrf", "connectors", "multibody"),
+            ("constant-mass", True, "constant-mass", "connectors", "multibody"),
+            ("rigid+linear-suspension", False, "ffrf", "linear", "multibody"),
+            ("constant-mass+linear-suspension", True, "constant-mass", "linear", "multibody"),
+            ("rigid+linearised", False, "ffrf", "connectors", "linearised"),
+            ("constant-mass+linearised", True, "constant-mass", "connectors", "linearised"))
+"""(name, flexible car body, car-body formulation, suspension formulation, vehicle
+formulation)."""
 REFERENCES = {"rigid+linear-suspension": "rigid", "constant-mass": "ffrf",
-              "constant-mass+linear-suspension": "constant-mass"}
+              "constant-mass+linear-suspension": "constant-mass",
+              "rigid+linearised": "rigid", "constant-mass+linearised": "constant-mass"}
 """Each faster variant against the one it simplifies (same process)."""
 TIMED = ("realtime_factor", "realtime_factor_cpu", "callback_share",
          "newton_iterations_per_step")
@@ -95,6 +103,7 @@ def run_once(vehicle, wi, lead_in, flexible, settings, ctrl):
            "newton_iterations_per_step": st["newton_iterations_per_step"],
            "jacobian_updates": st["jacobian_updates"],
            "rms_wk": {p: float(v) for p, v in ride_metrics(r).rms_wk.items()},
+           "setup_time_s": st.get("setup_time_s", 0.0),
            "warnings": sorted({str(w.message)[:80] for w in caught})}
     if "timers_s" in st:
         t = st["timers_s"]
@@ -200,6 +209,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                     default="matched",
                     help="design model of the H-inf controller (validate --design-model); "
                          "default matched: fe for the flexible car, rigid for the rigid one")
+    ap.add_argument("--variants", help="comma-separated subset of the variants (names as in "
+                    "the output without _passive/_controlled; ffrf is always run)")
     ap.add_argument("--child", help=argparse.SUPPRESS)   # one run of one case, JSON line
     return ap.parse_args(argv)
 
@@ -217,15 +228,18 @@ def setup(args):
     span = max(vehicle.axle_x) - min(vehicle.axle_x)
     track = work.build_track(TRACK, max(v * run_s + span + 10.0, TRACK["band_m"][1]))
     wi = wheel_inputs(track, v, t, vehicle.axle_x)
-    cases = {f"{name}_{mode}": (flex, form, susp, ctrls[flex] if mode == "controlled" else None)
-             for mode in ("passive", "controlled") for name, flex, form, susp in VARIANTS}
+    keep = None if not args.variants else set(args.variants.split(",")) | {"ffrf"}
+    cases = {f"{name}_{mode}": (flex, form, susp, vform,
+                                ctrls[flex] if mode == "controlled" else None)
+             for mode in ("passive", "controlled") for name, flex, form, susp, vform in VARIANTS
+             if keep is None or name in keep}
     return vehicle, cfg, basis, ctrls[True], track, wi, cases
 
 
 def run_case(args, vehicle, basis, wi, case, timers=False):
-    flex, form, susp, c = case
+    flex, form, susp, vform, c = case
     st = SolverSettings(step_s=args.step_s, carbody_formulation=form,
-                        suspension_formulation=susp, timers=timers)
+                        suspension_formulation=susp, timers=timers, vehicle_formulation=vform)
     return run_once(vehicle, wi, args.lead_in_s, basis if flex else False, st, c)
 
 
@@ -278,12 +292,15 @@ def main() -> None:
     for name, rs in runs.items():
         res[name] = {**{k: float(np.median([r[k] for r in rs])) for k in TIMED},
                      "jacobian_updates": rs[0]["jacobian_updates"], "rms_wk": rs[0]["rms_wk"],
+                     "setup_time_s": float(np.median([r["setup_time_s"] for r in rs])),
                      "warnings": rs[0]["warnings"],
                      "realtime_factor_all": [r["realtime_factor"] for r in rs]}
         if "rms_force_s1_n" in rs[0]:
             res[name]["rms_force_s1_n"] = rs[0]["rms_force_s1_n"]
     if not args.no_profile:
         for name, case in cases.items():
+            if case[3] != "multibody":      # no Exudyn timers in the linearised loop
+                continue
             p = run_case(args, vehicle, basis, wi, case, timers=True)
             res[name]["timer_share"] = p.get("timer_share")
             res[name]["timer_realtime_factor"] = p["realtime_factor"]
@@ -292,13 +309,15 @@ def main() -> None:
     for mode in ("passive", "controlled"):
         ref = res[f"ffrf_{mode}"]
         for name, *_ in VARIANTS:
+            if f"{name}_{mode}" not in res:
+                continue
             r = res[f"{name}_{mode}"]
             ratios.setdefault("speedup_vs_ffrf", {})[f"{name}_{mode}"] = {
                 "wall": r["realtime_factor"] / ref["realtime_factor"],
                 "cpu": r["realtime_factor_cpu"] / ref["realtime_factor_cpu"]}
             ratios.setdefault("rms_wk_deviation_vs_ffrf", {})[f"{name}_{mode}"] = {
                 p: r["rms_wk"][p] / ref["rms_wk"][p] - 1.0 for p in ref["rms_wk"]}
-            if name in REFERENCES:
+            if name in REFERENCES and f"{REFERENCES[name]}_{mode}" in res:
                 base = res[f"{REFERENCES[name]}_{mode}"]
                 key = f"{name}_{mode} vs {REFERENCES[name]}"
                 ratios.setdefault("speedup_vs_reference", {})[key] = {
@@ -306,11 +325,13 @@ def main() -> None:
                     "cpu": r["realtime_factor_cpu"] / base["realtime_factor_cpu"]}
                 ratios.setdefault("rms_wk_deviation_vs_reference", {})[key] = {
                     p: r["rms_wk"][p] / base["rms_wk"][p] - 1.0 for p in base["rms_wk"]}
-        rigid = res[f"rigid_{mode}"]
+        pairs = (("rigid", "ffrf"), ("rigid", "constant-mass"),
+                 ("rigid", "constant-mass+linear-suspension"),
+                 ("rigid+linearised", "constant-mass+linearised"))
         ratios.setdefault("flexible_over_rigid_time", {})[mode] = {
-            name: {k: rigid[k] / res[f"{name}_{mode}"][k]
+            name: {k: res[f"{rig}_{mode}"][k] / res[f"{name}_{mode}"][k]
                    for k in ("realtime_factor", "realtime_factor_cpu")}
-            for name in ("ffrf", "constant-mass", "constant-mass+linear-suspension")}
+            for rig, name in pairs if f"{rig}_{mode}" in res and f"{name}_{mode}" in res}
     out["ratios"] = ratios
     if args.scaling:
         out["ffrf_body_scaling"] = scaling(vehicle, basis, 2000, max(1, args.repeats))

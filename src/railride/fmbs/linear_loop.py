@@ -91,6 +91,63 @@ class Corrections:
         return out
 
 
+LOOKAHEAD = 64
+"""Steps stepped at once (a parallel prefix scan over all modes) while no flange acts."""
+SETTLE = 32
+"""Steps without flange force after which the stepping looks ahead again."""
+
+
+def _scan(lam: np.ndarray, z: np.ndarray, w: np.ndarray, powers: np.ndarray) -> np.ndarray:
+    """``z[j + 1] = lam z[j] + w[j]`` for the rows of ``w`` from ``z[0] = z``: the states
+    ``z[1..L]``, by a prefix scan (``log2 L`` vectorised passes, only powers ``|lam| <= 1``
+    of the eigenvalues); ``powers[j] = lam^(j + 1)``."""
+    acc = w.copy()
+    p = lam
+    s = 1
+    n = acc.shape[0]
+    while s < n:
+        acc[s:] += p * acc[:-s]
+        p = p * p
+        s *= 2
+    return acc + powers[:n] * z
+
+
+def _flange_chunk(lam, zm, w, buf, F, ym, bm, corr, c0):
+    """One chunk with the flange stops only: looks ahead :data:`LOOKAHEAD` steps at a
+    time without flange force and keeps the steps before the first contact; from there on
+    steps one at a time until no flange has acted for :data:`SETTLE` steps."""
+    m = w.shape[0]
+    powers = lam[None, :] ** np.arange(1, LOOKAHEAD + 1)[:, None]
+    up, low, k_f = corr.up, corr.low, corr.k_f
+    j = 0
+    while j < m:
+        n = min(LOOKAHEAD, m - j)
+        ahead = _scan(lam, zm, w[j:j + n], powers)
+        start = np.vstack([zm[None, :], ahead[:-1]])          # states at the step starts
+        g = (start @ ym.T).real
+        k = c0 + j
+        hit = np.flatnonzero(np.any((g > up[k:k + n]) | (g < low[k:k + n]), axis=1))
+        free = n if hit.size == 0 else int(hit[0])
+        buf[j:j + free] = ahead[:free]
+        if free:
+            zm = ahead[free - 1]
+        j += free
+        quiet = 0
+        while j < m and quiet < SETTLE and free < n:
+            k = c0 + j
+            gk = (ym @ zm).real
+            f = k_f * (np.minimum(np.maximum(gk, low[k]), up[k]) - gk)
+            zm = lam * zm + w[j]
+            if f.any():
+                F[k] = f
+                zm = zm + bm @ f
+                quiet = 0
+            else:
+                quiet += 1
+            buf[j] = zm
+            j += 1
+
+
 def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None):
     """The recursion with dense matrices; returns ``(Z, F)``, the states and the forces of
     the corrections at every step (``F`` with zero columns without corrections)."""
@@ -150,6 +207,8 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
             # one first-order recursion per mode over the chunk, from its start state
             for j in range(nz):
                 buf[:m, j], _ = lfilter([1.0], [1.0, -lam[j]], w[:, j], zi=[lam[j] * zm[j]])
+        elif corr.rows.shape[0] == 4:
+            _flange_chunk(lam, zm, w, buf, F, ym, bm, corr, c0)
         else:
             forces = corr.forces
             for k in range(c0, c1):
@@ -162,3 +221,51 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
     if corr is not None:
         F[-1] = corr.forces(corr.rows @ Z[-1], n_steps)
     return Z, F
+
+
+def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None = None):
+    """The plant in modal coordinates with a linear discrete controller in the loop (its
+    own dense state: the closed loop's eigenvectors are ill-conditioned where the plant's
+    are not). ``ctrl = (Ak, Bk, Ck, Dk, Mx, Mo, Bu)``: ``u = Ck s + Dk y``, ``s' = Ak s +
+    Bk y`` on the measurements ``y = Mx z + Mo o`` at the step's start, the plant driven
+    by ``Bu u`` held over the step. Returns ``(Z, F, S)``: plant states, correction
+    forces, controller states."""
+    lam, V, Vi = modal
+    Ak, Bk, Ck, Dk, Mx, Mo, Bu = ctrl
+    n_steps = off.shape[0] - 1
+    nz, ny = V.shape[0], Mx.shape[0]
+    h0, h1 = Vi @ g0, Vi @ g1
+    n_c = 0 if corr is None else corr.rows.shape[0]
+    read = np.vstack([Mx, np.zeros((0, nz)) if corr is None else corr.rows]) @ V
+    drive = np.hstack([Vi @ Bu, np.zeros((nz, 0)) if corr is None else Vi @ corr.cols])
+    Z = np.empty((n_steps + 1, nz))
+    S = np.zeros((n_steps + 1, Ak.shape[0]))
+    Z[0] = z0
+    zm = Vi @ np.asarray(z0, dtype=float)
+    s = np.zeros(Ak.shape[0])
+    buf = np.empty((CHUNK, nz), dtype=complex)
+    F = np.zeros((n_steps + 1, n_c))
+    uf = np.zeros(Bu.shape[1] + n_c)
+    nu = Bu.shape[1]
+    for c0 in range(0, n_steps, CHUNK):
+        c1 = min(n_steps, c0 + CHUNK)
+        m = c1 - c0
+        w = off[c0:c1] @ h0.T + off[c0 + 1:c1 + 1] @ h1.T
+        yo = off[c0:c1] @ Mo.T
+        for k in range(c0, c1):
+            r = (read @ zm).real
+            y = r[:ny] + yo[k - c0]
+            uf[:nu] = Ck @ s + Dk @ y
+            s = Ak @ s + Bk @ y
+            S[k + 1] = s
+            if n_c:
+                f = corr.forces(r[ny:], k)
+                F[k] = f
+                uf[nu:] = f
+            zm = lam * zm + w[k - c0] + drive @ uf
+            buf[k - c0] = zm
+        zm = buf[m - 1].copy()
+        Z[c0 + 1:c1 + 1] = (buf[:m] @ V.T).real
+    if n_c:
+        F[-1] = corr.forces(corr.rows @ Z[-1], n_steps)
+    return Z, F, S

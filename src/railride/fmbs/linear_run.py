@@ -41,13 +41,16 @@ from .control_hook import measurement_terms
 from .diagnostics import ContactLoss, RunDiagnostics
 from .flange import lateral_summary
 from .inputs import RailInputs
-from .linear_loop import modal_form, step_dense, step_modal
+from .linear_loop import modal_form, step_dense, step_modal, step_modal_controlled
 from .linear_system import (SPLIT, LinearisedVehicle, corrections, discretise_foh_zoh,
                             linearised_vehicle)
 from .sensors import collect_signals
 
 CHUNK = 2000
 """Steps whose rail-input terms are formed in one matrix product."""
+DENSE_MAX = 300
+"""Closed-loop states up to which the dense recursion is stepped (a matrix product of that
+size costs less than the modal form's extra operations); above it the modal form."""
 FAST_LAG_S = 1.0e-6
 """Time constant standing for an ideal device (``lag=None``: force = command)."""
 
@@ -214,29 +217,37 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     t0 = _time.perf_counter()
     command = np.zeros(nd)
     if fused:
-        # passive, or a linear controller at every step: one sampled closed loop
-        phi, g0, g1 = ad, bo0, bo1
-        nc = 0
+        # passive, or a linear controller at every step: the sampled plant in modal
+        # coordinates (the controller beside it), else the dense sampled closed loop
+        ctrl_m = None
+        n_loop = nx
         if act is not None:
             Ak, Bk, Ck, Dk = controller.matrices.linear_loop()
-            nc = Ak.shape[0]
-            phi = np.block([[ad + bw0 @ Dk @ m_x, bw0 @ Ck], [Bk @ m_x, Ak]])
-            g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
-            g1 = np.vstack([bo1, np.zeros((nc, 16))])
-        z0 = np.concatenate([x, np.zeros(nc)])
-        flz = corr.padded(nc)
-        modal = modal_form(phi) if fm.settings.linear_modal else None
+            ctrl_m = (Ak, Bk, Ck, Dk, m_x, m_o, bw0)
+            n_loop += Ak.shape[0]
+        modal = (modal_form(ad) if fm.settings.linear_modal and n_loop > DENSE_MAX
+                 else None)
         setup_s += _time.perf_counter() - t0
         cpu0 = _time.process_time()
         t0 = _time.perf_counter()
-        res = (step_modal(modal, g0, g1, off, z0, flz) if modal is not None else
-               step_dense(phi, g0, g1, off, z0, flz))
-        Z, F_c = res
-        X = Z[:, :nx]
+        if modal is not None and ctrl_m is not None:
+            X, F_c, S = step_modal_controlled(modal, bo0, bo1, off, x, ctrl_m, corr)
+        elif modal is not None:
+            X, F_c = step_modal(modal, bo0, bo1, off, x, corr)
+        else:
+            phi, g0, g1, nc = ad, bo0, bo1, 0
+            if act is not None:
+                nc = Ak.shape[0]
+                phi = np.block([[ad + bw0 @ Dk @ m_x, bw0 @ Ck], [Bk @ m_x, Ak]])
+                g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
+                g1 = np.vstack([bo1, np.zeros((nc, 16))])
+            Z, F_c = step_dense(phi, g0, g1, off, np.concatenate([x, np.zeros(nc)]),
+                                corr.padded(nc))
+            X, S = Z[:, :nx], Z[:, nx:]
         if act is not None:
             meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T
-            cmd_rec[1:] = Z[:-1, nx:] @ Ck.T + meas @ Dk.T
-            controller.state = Z[-1, nx:].copy()
+            cmd_rec[1:] = S[:-1] @ Ck.T + meas @ Dk.T
+            controller.state = S[-1].copy()
     for c0 in range(0, n_steps if not fused else 0, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
