@@ -83,3 +83,14 @@ def test_eigen_json(tmp_path, capsys):
 def test_user_errors_are_input_errors(argv, fragment):
     with pytest.raises(InputError, match=fragment):
         _run(argv)
+
+
+def test_simulate_linearised_formulation_is_recorded(tmp_path):
+    out = tmp_path / "lin.json"
+    code = _run(["simulate", "--rigid", "--duration-s", "2", "--lead-in-s", "1",
+                 "--vehicle-formulation", "linearised", "--no-progress", "--json", str(out)])
+    assert code == 0
+    data = json.loads(out.read_text())
+    assert data["solver"]["vehicle_formulation"] == "linearised"
+    assert data["solver"]["linearised"]["states"] > 100
+    assert all(v > 0 for v in data["rms_wk"].values())

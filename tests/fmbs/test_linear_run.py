@@ -115,6 +115,67 @@ def test_modal_stepping_equals_the_dense_recursion(vehicle, speed):
     np.testing.assert_allclose(fast, dense, rtol=0, atol=1e-8 * np.abs(dense).max())
 
 
+def _oscillators(n_modes=6, seed=0):
+    """A sampled chain of damped oscillators (1-12 Hz) with 16 inputs and 4 outputs."""
+    rng = np.random.default_rng(seed)
+    n = n_modes
+    w = 2 * np.pi * np.linspace(1.0, 12.0, n)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.diag(w ** 2) + 5.0 * (np.eye(n, k=1) + np.eye(n, k=-1))
+    A[n:, n:] = -np.diag(0.1 * w)
+    B = np.vstack([np.zeros((n, 16)), rng.normal(size=(n, 16))])
+    ad, b0, b1, _ = discretise_foh_zoh(A, B, np.zeros((2 * n, 0)), STEP)
+    Y = np.hstack([rng.normal(size=(4, n)), np.zeros((4, n))])
+    return A, ad, b0, b1, Y, rng
+
+
+def test_modal_lookahead_with_flange_contact_equals_the_dense_recursion():
+    # dead-band stops that the motion reaches part of the time: the lookahead (prefix
+    # scan without contact, one step at a time from the first contact on) equals the
+    # dense recursion with the stops evaluated at every step
+    from railride.fmbs.linear_loop import Corrections
+
+    A, ad, b0, b1, Y, rng = _oscillators()
+    nx = ad.shape[0]
+    n_steps = 3000
+    t = np.arange(n_steps + 1) * STEP
+    off = np.outer(np.sin(2 * np.pi * 2.0 * t), rng.normal(size=16)) * 2.0
+    _, _, _, bf = discretise_foh_zoh(A, np.zeros((nx, 0)), np.vstack([np.zeros((nx // 2, 4)),
+                                                                        Y[:, :nx // 2].T]), STEP)
+    free, _ = step_dense(ad, b0, b1, off, np.zeros(nx))
+    gap = 0.6 * np.abs(free @ Y.T).max()
+    corr = Corrections(Y, bf, np.full((n_steps + 1, 4), gap), np.full((n_steps + 1, 4), -gap),
+                       50.0, np.zeros((0, 3)), np.zeros(0))
+    dense, f_dense = step_dense(ad, b0, b1, off, np.zeros(nx), corr)
+    fast, f_fast = step_modal(modal_form(ad), b0, b1, off, np.zeros(nx), corr)
+    share = np.mean(np.any(f_dense != 0.0, axis=1))
+    assert 0.05 < share < 0.9                       # the stops act part of the time
+    np.testing.assert_allclose(fast, dense, rtol=0, atol=1e-9 * np.abs(dense).max())
+    np.testing.assert_allclose(f_fast, f_dense, rtol=0, atol=1e-9 * np.abs(f_dense).max())
+
+
+def test_modal_plant_with_controller_equals_the_dense_closed_loop():
+    from railride.fmbs.linear_loop import step_modal_controlled
+
+    A, ad, b0, b1, Y, rng = _oscillators(seed=1)
+    nx = ad.shape[0]
+    nc = 5
+    Ak = 0.9 * np.eye(nc) + 0.01 * rng.normal(size=(nc, nc))
+    Bk, Ck, Dk = rng.normal(size=(nc, 3)), rng.normal(size=(2, nc)), 0.1 * rng.normal(size=(2, 3))
+    Mx, Mo = 0.1 * rng.normal(size=(3, nx)), 0.1 * rng.normal(size=(3, 16))
+    Bu = 0.01 * rng.normal(size=(nx, 2))
+    off = rng.normal(size=(1501, 16))
+    phi = np.block([[ad + Bu @ Dk @ Mx, Bu @ Ck], [Bk @ Mx, Ak]])
+    g0 = np.vstack([b0 + Bu @ Dk @ Mo, Bk @ Mo])
+    g1 = np.vstack([b1, np.zeros((nc, 16))])
+    dense, _ = step_dense(phi, g0, g1, off, np.zeros(nx + nc))
+    X, _, S = step_modal_controlled(modal_form(ad), b0, b1, off, np.zeros(nx),
+                                    (Ak, Bk, Ck, Dk, Mx, Mo, Bu))
+    np.testing.assert_allclose(np.hstack([X, S]), dense, rtol=0,
+                               atol=1e-9 * np.abs(dense).max())
+
+
 # ---- physics checks ---------------------------------------------------------------------------
 
 def test_free_vehicle_energy_of_an_initial_disturbance_decays(vehicle, speed):

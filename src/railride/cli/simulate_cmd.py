@@ -14,8 +14,9 @@ from ..results import write_json_atomic
 from ..schemes import SCHEME_NAMES as SCHEMES
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
-                     add_formulation_args, add_track_args, add_vehicle_formulation_arg, add_vehicle_args, build_track,
-                     positive_arg, print_comfort_table, speed_ms, track_metadata)
+                     add_formulation_args, add_track_args, add_vehicle_args,
+                     add_vehicle_formulation_arg, build_track, positive_arg,
+                     print_comfort_table, speed_ms, track_metadata)
 
 DEFAULT_DURATION_S = 30.0
 CHANNELS = ("vertical", "alignment", "cross_level", "gauge")
@@ -235,7 +236,8 @@ def _run(args: argparse.Namespace) -> int:
                "carbody": {k: val for k, val in m["carbody"].items() if k != "modes"},
                "contact_model": m["contact_model"],
                "solver": {**m["solver"], **d.timing(),
-                          "linear_suspension": m.get("linear_suspension")},
+                          "linear_suspension": m.get("linear_suspension"),
+                          "linearised": m.get("linearised")},
                "versions": m["versions"]}
         out.update({"lead_in_s": lead_in, "scheme": args.scheme,
                     "floor_sensors": d.floor_sensors,

@@ -19,7 +19,12 @@ device lag's forces. Over each step ``h``:
   sample, so it never feeds energy in.
 
 Passive and force-actuator runs are the exact solution of the linear system for
-piecewise-linear rail inputs (``Ad = exp(A h)``, Van Loan's construction). Controller
+piecewise-linear rail inputs (``Ad = exp(A h)``, Van Loan's construction), with the flange
+stops (and, optionally, the rods' cubic term) as forces of the step's start held over the
+step (:mod:`railride.fmbs.linear_loop`). A :class:`railride.control.Controller` without a
+semi-active law sampled at every step is stepped beside the plant from its matrices (the
+same linear update as its ``step``; its ``state`` is left at the end of the run); any other
+controller is called through ``step`` as the multibody run calls it. Controller
 timing is that of the multibody run (:mod:`railride.fmbs.control_hook`): at sample ``t_k``
 the controller gets the measurements of the state at ``t_k`` (accelerations with their
 feed-through of the rail offsets and device forces) and its command acts from ``t_k``.
@@ -27,6 +32,7 @@ feed-through of the rail offsets and device forces) and its command acts from ``
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time as _time
 import warnings

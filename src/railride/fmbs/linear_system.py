@@ -28,12 +28,11 @@ stops (dead band) and, optionally (``SolverSettings.linear_rod_terms``), the cub
 the stiff rods' energy: a traction rod of length ``L`` whose ends move across it by a
 stroke ``s`` lengthens by ``s^2 / 2L``, a force of hundreds of newtons on a few-millimetre
 stroke (linearised, it takes a four-channel run of the flexible car about 1 % from the
-multibody Wk RMS, as :mod:`railride.fmbs.linear_suspension` found). Left out (the price of the formulation): the rest of the change of the geometry
-with the motion (rotations of a few mrad; the second-order roll term of the contact) and
-loss of contact (the linear contact never lifts: the run warns when a normal force goes
-negative).
-The quadratic velocity terms of the flexible body are dropped, as in the constant-mass
-formulation.
+multibody Wk RMS, as :mod:`railride.fmbs.linear_suspension` found). Left out (the price of
+the formulation): the rest of the change of the geometry with the motion (rotations of a
+few mrad; the second-order roll term of the contact), the quadratic velocity terms of the
+flexible body (as in the constant-mass formulation) and loss of contact (the linear
+contact never lifts: the run warns when a normal force goes negative).
 """
 
 from __future__ import annotations
