@@ -5,9 +5,12 @@ static state, discretised exactly and stepped with the track, the flange stops a
 controller in the loop (railride.fmbs.linear_run). Checks: the discretisation against the
 continuous solution, the modal stepping against the dense one, energy decay of the free
 vehicle, the valve never pushing, a pulling contact flagged, and the Wk RMS at front /
-centre / rear against the multibody run on short runs (0.5 % bound on vertical-only
-runs; the four-channel runs carry the lateral geometric nonlinearity the linearisation
-drops and are held to the deviation measured when the formulation was introduced).
+centre / rear against the multibody run on short runs: the 0.5 % bound on passive
+vertical-only runs and on the rigid car's semi-active valve run; the four-channel
+flexible runs (the stiff rods' geometric nonlinearity the linearisation drops) and the
+controlled runs (which amplify small plant differences) miss it and are held to bounds
+just above the deviations measured when the formulation was introduced
+(benchmarks/linear_run.py, docs/speed.md).
 """
 
 from __future__ import annotations

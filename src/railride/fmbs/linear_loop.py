@@ -242,11 +242,12 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     S = np.zeros((n_steps + 1, Ak.shape[0]))
     Z[0] = z0
     zm = Vi @ np.asarray(z0, dtype=float)
-    s = np.zeros(Ak.shape[0])
     buf = np.empty((CHUNK, nz), dtype=complex)
     F = np.zeros((n_steps + 1, n_c))
     uf = np.zeros(Bu.shape[1] + n_c)
-    nu = Bu.shape[1]
+    nu, n_s = Bu.shape[1], Ak.shape[0]
+    loop = np.block([[Ck, Dk], [Ak, Bk]])
+    sy = np.zeros(n_s + ny)                      # controller state and measurements
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         m = c1 - c0
@@ -254,10 +255,12 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
         yo = off[c0:c1] @ Mo.T
         for k in range(c0, c1):
             r = (read @ zm).real
-            y = r[:ny] + yo[k - c0]
-            uf[:nu] = Ck @ s + Dk @ y
-            s = Ak @ s + Bk @ y
-            S[k + 1] = s
+            sy[n_s:] = r[:ny]
+            sy[n_s:] += yo[k - c0]
+            us = loop @ sy                       # [u; s'] = [[Ck, Dk], [Ak, Bk]] [s; y]
+            uf[:nu] = us[:nu]
+            sy[:n_s] = us[nu:]
+            S[k + 1] = us[nu:]
             if n_c:
                 f = corr.forces(r[ny:], k)
                 F[k] = f

@@ -305,7 +305,7 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
     h, every = fm.settings.step_s, fm.settings.output_every
     n = lin.n
     idx = np.arange(0, X.shape[0], every)
-    Xs, O = X[idx], off[idx]
+    Xs, O = (X, off) if every == 1 else (X[idx], off[idx])
     t = idx * h
     act = fm.actuators
     valve = coef_rec is not None
