@@ -177,6 +177,23 @@ def test_modal_plant_with_controller_equals_the_dense_closed_loop():
                                     (Ak, Bk, Ck, Dk, Mx, Mo, Bu))
     np.testing.assert_allclose(np.hstack([X, S]), dense, rtol=0,
                                atol=1e-9 * np.abs(dense).max())
+    # with flange stops that act part of the time (the inline dead band)
+    from railride.fmbs.linear_loop import Corrections
+
+    gap = 1.5 * np.std(dense[:, :nx] @ Y.T)
+    n = off.shape[0]
+    _, _, _, bf = discretise_foh_zoh(A, np.zeros((nx, 0)), np.vstack([np.zeros((nx // 2, 4)),
+                                                                        Y[:, :nx // 2].T]), STEP)
+    corr = Corrections(Y, bf, np.full((n, 4), gap),
+                       np.full((n, 4), -gap), 2.0, np.zeros((0, 3)), np.zeros(0))
+    dense, f_dense = step_dense(phi, g0, g1, off, np.zeros(nx + nc), corr.padded(nc))
+    assert np.all(np.isfinite(dense))
+    X, f_fast, S = step_modal_controlled(modal_form(ad), b0, b1, off, np.zeros(nx),
+                                         (Ak, Bk, Ck, Dk, Mx, Mo, Bu), corr)
+    assert 0.02 < np.mean(np.any(f_dense != 0.0, axis=1)) < 0.95
+    np.testing.assert_allclose(np.hstack([X, S]), dense, rtol=0,
+                               atol=1e-9 * np.abs(dense).max())
+    np.testing.assert_allclose(f_fast, f_dense, rtol=0, atol=1e-9 * np.abs(f_dense).max())
 
 
 # ---- physics checks ---------------------------------------------------------------------------

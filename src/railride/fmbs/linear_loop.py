@@ -173,8 +173,14 @@ def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None):
 
 
 def modal_form(phi: np.ndarray):
-    """``(lam, V, V^-1)`` of ``phi``, or ``None`` if ``V`` is ill-conditioned (1-norm
-    condition number above :data:`MAX_CONDITION`)."""
+    """``(lam, W, U)`` of ``phi``, or ``None`` if its eigenvector matrix ``V`` is
+    ill-conditioned (1-norm condition number above :data:`MAX_CONDITION`).
+
+    Only one eigenvalue of each complex-conjugate pair is kept (with the real ones): a real
+    state is ``x = Re(W z)`` with ``W`` the kept columns of ``V``, doubled for the pairs,
+    and ``z = U x`` the kept rows of ``V^-1`` (the conjugate modes carry the conjugate
+    coordinates), which halves the work of every step and of the conversion back.
+    """
     lam, V = np.linalg.eig(phi)
     try:
         Vi = np.linalg.inv(V)
@@ -182,7 +188,9 @@ def modal_form(phi: np.ndarray):
         return None
     if not np.linalg.norm(V, 1) * np.linalg.norm(Vi, 1) < MAX_CONDITION:
         return None
-    return lam, V, Vi
+    keep = lam.imag >= 0.0
+    weight = np.where(lam.imag > 0.0, 2.0, 1.0)[keep]
+    return lam[keep], V[:, keep] * weight, Vi[keep]
 
 
 def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
@@ -190,9 +198,9 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
     :func:`modal_form`."""
     lam, V, Vi = modal
     n_steps = off.shape[0] - 1
-    nz = V.shape[0]
+    nx, nz = V.shape
     h0, h1 = Vi @ g0, Vi @ g1
-    Z = np.empty((n_steps + 1, nz))
+    Z = np.empty((n_steps + 1, nx))
     Z[0] = z0
     zm = Vi @ np.asarray(z0, dtype=float)
     buf = np.empty((CHUNK, nz), dtype=complex)          # modal states of one chunk
@@ -233,19 +241,23 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     lam, V, Vi = modal
     Ak, Bk, Ck, Dk, Mx, Mo, Bu = ctrl
     n_steps = off.shape[0] - 1
-    nz, ny = V.shape[0], Mx.shape[0]
+    (nx, nz), ny = V.shape, Mx.shape[0]
     h0, h1 = Vi @ g0, Vi @ g1
     n_c = 0 if corr is None else corr.rows.shape[0]
-    read = np.vstack([Mx, np.zeros((0, nz)) if corr is None else corr.rows]) @ V
+    read = np.vstack([Mx, np.zeros((0, nx)) if corr is None else corr.rows]) @ V
     drive = np.hstack([Vi @ Bu, np.zeros((nz, 0)) if corr is None else Vi @ corr.cols])
-    Z = np.empty((n_steps + 1, nz))
+    Z = np.empty((n_steps + 1, nx))
     S = np.zeros((n_steps + 1, Ak.shape[0]))
     Z[0] = z0
     zm = Vi @ np.asarray(z0, dtype=float)
     buf = np.empty((CHUNK, nz), dtype=complex)
     F = np.zeros((n_steps + 1, n_c))
-    uf = np.zeros(Bu.shape[1] + n_c)
+    uf = np.zeros(Bu.shape[1] + n_c, dtype=complex)     # complex: no cast in drive @ uf
     nu, n_s = Bu.shape[1], Ak.shape[0]
+    flange_only = n_c == 4
+    if flange_only:
+        up, low, k_f = corr.up, corr.low, corr.k_f
+        fb = np.zeros(4)
     loop = np.block([[Ck, Dk], [Ak, Bk]])
     sy = np.zeros(n_s + ny)                      # controller state and measurements
     for c0 in range(0, n_steps, CHUNK):
@@ -254,19 +266,28 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
         w = off[c0:c1] @ h0.T + off[c0 + 1:c1 + 1] @ h1.T
         yo = off[c0:c1] @ Mo.T
         for k in range(c0, c1):
+            j = k - c0
             r = (read @ zm).real
             sy[n_s:] = r[:ny]
-            sy[n_s:] += yo[k - c0]
+            sy[n_s:] += yo[j]
             us = loop @ sy                       # [u; s'] = [[Ck, Dk], [Ak, Bk]] [s; y]
             uf[:nu] = us[:nu]
             sy[:n_s] = us[nu:]
             S[k + 1] = us[nu:]
-            if n_c:
+            if flange_only:                      # the dead band inline (the common case)
+                g = r[ny:]
+                np.maximum(g, low[k], out=fb)
+                np.minimum(fb, up[k], out=fb)
+                fb -= g
+                fb *= k_f
+                F[k] = fb
+                uf[nu:] = fb
+            elif n_c:
                 f = corr.forces(r[ny:], k)
                 F[k] = f
                 uf[nu:] = f
-            zm = lam * zm + w[k - c0] + drive @ uf
-            buf[k - c0] = zm
+            zm = lam * zm + w[j] + drive @ uf
+            buf[j] = zm
         zm = buf[m - 1].copy()
         Z[c0 + 1:c1 + 1] = (buf[:m] @ V.T).real
     if n_c:

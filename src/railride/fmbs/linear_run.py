@@ -55,8 +55,10 @@ from .sensors import collect_signals
 CHUNK = 2000
 """Steps whose rail-input terms are formed in one matrix product."""
 DENSE_MAX = 300
-"""Closed-loop states up to which the dense recursion is stepped (a matrix product of that
-size costs less than the modal form's extra operations); above it the modal form."""
+"""Closed-loop states (plant and controller) up to which a controlled run is stepped as the
+dense closed loop (a matrix product of that size costs less than the modal plant's extra
+operations with the controller beside it); above it, and always for a passive run, the
+modal form."""
 FAST_LAG_S = 1.0e-6
 """Time constant standing for an ideal device (``lag=None``: force = command)."""
 
@@ -187,10 +189,8 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     setup_s = _time.perf_counter() - t_build
 
     # ---- the loop -------------------------------------------------------------------------
-    X = np.empty((n_steps + 1, nx))
     x = np.zeros(nx)
     x[:n], x[n:2 * n] = x0_q, x0_v
-    X[0] = x
     ctrl_every = 1
     if act is not None:
         every = act.dt_s / h
@@ -231,8 +231,8 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             Ak, Bk, Ck, Dk = controller.matrices.linear_loop()
             ctrl_m = (Ak, Bk, Ck, Dk, m_x, m_o, bw0)
             n_loop += Ak.shape[0]
-        modal = (modal_form(ad) if fm.settings.linear_modal and n_loop > DENSE_MAX
-                 else None)
+        modal = (modal_form(ad) if fm.settings.linear_modal
+                 and (act is None or n_loop > DENSE_MAX) else None)
         setup_s += _time.perf_counter() - t0
         cpu0 = _time.process_time()
         t0 = _time.perf_counter()
@@ -254,6 +254,9 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T
             cmd_rec[1:] = S[:-1] @ Ck.T + meas @ Dk.T
             controller.state = S[-1].copy()
+    if not fused:     # a valve or another controller: called at its samples
+        X = np.empty((n_steps + 1, nx))
+        X[0] = x
     for c0 in range(0, n_steps if not fused else 0, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T

@@ -51,9 +51,9 @@ class SolverSettings:
         (the vehicle linearised about its static state as a linear time-invariant system,
         discretised exactly and stepped with the track and the controller in the loop,
         :mod:`railride.fmbs.linear_run`; no loss of contact, no flange contact)
-    linear_modal : the linearised run steps a large sampled system (plant and controller
-        above 300 states) in modal coordinates (element-wise,
-        :mod:`railride.fmbs.linear_loop`); ``False``: always dense matrices
+    linear_modal : the linearised run steps the sampled plant in modal coordinates
+        (element-wise, :mod:`railride.fmbs.linear_loop`): passive runs, and controlled runs
+        above 300 states of plant and controller; ``False``: always dense matrices
     linear_rod_terms : the linearised run keeps the cubic term of the stiff rods' energy
         (their ``s^2 / 2L`` length change and the geometric effect of their dynamic tension,
         :mod:`railride.fmbs.linear_loop`); off by default: it brings the flexible car's
