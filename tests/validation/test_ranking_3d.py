@@ -1,8 +1,7 @@
 """The four schemes in the flexible 3-D vehicle: each cuts the centre Wk RMS against passive;
 full-active beats semi-active at the centre on the primary stage and at the front on the
-secondary stage (the seed's Fig. 15 has full-active secondary best at both points; at the
-Table 2 force-weight level the FE-matched design model itself predicts little gain of the
-active-secondary design at the centre, and the 3-D runs show the same).
+secondary stage, and full-active secondary is the best of the four at both points (the
+seed's Fig. 15).
 
 Slow (two FE-matched H-infinity designs and five flexible 3-D runs of 8 s, a few minutes):
 ``python -m pytest -m slow``. The controllers are designed exactly as ``railride validate``
@@ -55,3 +54,9 @@ def test_every_scheme_cuts_the_centre_vibration(wk, scheme):
 def test_full_active_beats_semi_active_on_each_stage(wk):
     assert wk["active-primary"]["centre"] < wk["semi-active-primary"]["centre"]
     assert wk["active-secondary"]["front"] < wk["semi-active-secondary"]["front"]
+
+
+def test_full_active_secondary_is_best_at_both_points(wk):
+    for position in ("front", "centre"):
+        others = [wk[s][position] for s in SCHEMES if s != "active-secondary"]
+        assert wk["active-secondary"][position] < min(others)

@@ -10,7 +10,8 @@ from ..track import get_spectrum
 from ..validation import ValidationConfig, build_track, run_validation, summary_table
 from ..vehicle import load_vehicle
 from .common import (DEFAULT_TRACK_PSD, actuator_level, add_actuator_weight_arg,
-                     add_formulation_args, add_vehicle_args, check_seed, positive_arg,
+                     add_formulation_args, add_vehicle_args,
+                     add_vehicle_formulation_arg, check_seed, positive_arg,
                      speed_ms)
 
 
@@ -35,6 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "the linearised 3-D vehicle reduced by balanced truncation (3d)")
     add_actuator_weight_arg(p)
     add_formulation_args(p)
+    add_vehicle_formulation_arg(p)
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")
     p.add_argument("--json", metavar="OUT", help="write the summary JSON")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: CPUs)")
@@ -53,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
             "scheduler": args.scheduler, "design_model": args.design_model,
             "actuator_level_per_n": actuator_level(args.actuator_weight),
             "carbody_formulation": args.carbody_formulation,
-            "suspension_formulation": args.suspension_formulation}
+            "suspension_formulation": args.suspension_formulation,
+            "vehicle_formulation": args.vehicle_formulation}
     if args.duration_s is not None:
         over["duration_s"] = positive_arg(args.duration_s, "--duration-s", "s")
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)

@@ -128,7 +128,8 @@ class ValidationSetup:
     design_speed_kmh : the controllers' design speed [km/h]
     actuator_f_high_hz, actuator_level_per_n : H-infinity force weight
     design_model : the design model's car body, resolved (``beam``, ``fe``, ``rigid``, ``3d``)
-    carbody_formulation, suspension_formulation : the 3-D solver's formulations
+    carbody_formulation, suspension_formulation, vehicle_formulation : the 3-D solver's
+        formulations (:class:`railride.fmbs.SolverSettings`)
     """
 
     track: TrackSpec
@@ -143,17 +144,19 @@ class ValidationSetup:
     design_model: str = "beam"
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = "connectors"
+    vehicle_formulation: str = "multibody"
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
 
     def settings(self):
-        """The 3-D solver settings (step, car-body and suspension formulation)."""
+        """The 3-D solver settings (step, car-body, suspension and vehicle formulation)."""
         from ..fmbs import SolverSettings
 
         return SolverSettings(step_s=self.fmbs_step_s,
                               carbody_formulation=self.carbody_formulation,
-                              suspension_formulation=self.suspension_formulation)
+                              suspension_formulation=self.suspension_formulation,
+                              vehicle_formulation=self.vehicle_formulation)
 
     @property
     def ninedof_carbody(self) -> str:

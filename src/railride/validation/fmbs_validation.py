@@ -88,6 +88,9 @@ class ValidationConfig:
         default) or ``"ffrf"`` (Exudyn's ``ObjectFFRFreducedOrder``, the reference)
     suspension_formulation : ``"linear"`` (one linear element about the static state) or
         ``"connectors"`` (the reference), :class:`railride.fmbs.SolverSettings`
+    vehicle_formulation : ``"multibody"`` (Exudyn's time integration, the default and the
+        reference) or ``"linearised"`` (the 3-D vehicle as a linear system about its static
+        state, many times faster; its accuracy in docs/speed.md)
     workers : processes (default: CPUs); ``scheduler``: Dask address or None
     """
 
@@ -104,6 +107,7 @@ class ValidationConfig:
     design_model: str = "matched"
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
+    vehicle_formulation: str = "multibody"
     robustness: tuple[tuple[str, float, float], ...] = (
         ("car-body mass -20 %", 0.8, 1.0), ("car-body mass +20 %", 1.2, 1.0),
         ("suspension -20 %", 1.0, 0.8), ("suspension +20 %", 1.0, 1.2))
@@ -116,7 +120,8 @@ class ValidationConfig:
         from ..fmbs import SolverSettings   # checks step and formulations
 
         SolverSettings(step_s=self.fmbs_step_s, carbody_formulation=self.carbody_formulation,
-                       suspension_formulation=self.suspension_formulation)
+                       suspension_formulation=self.suspension_formulation,
+                       vehicle_formulation=self.vehicle_formulation)
         if self.design_model not in DESIGN_MODELS:
             raise InputError(f"design model {self.design_model!r}: expected "
                              f"{', '.join(DESIGN_MODELS)}")
@@ -211,7 +216,8 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
         actuator_f_high_hz=cfg.actuator_f_high_hz,
         actuator_level_per_n=cfg.actuator_level_per_n, design_model=cfg.design_carbody,
         carbody_formulation=cfg.carbody_formulation,
-        suspension_formulation=cfg.suspension_formulation)
+        suspension_formulation=cfg.suspension_formulation,
+        vehicle_formulation=cfg.vehicle_formulation)
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
