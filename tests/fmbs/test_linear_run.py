@@ -246,6 +246,32 @@ def test_pulling_contact_is_flagged(vehicle, speed):
     assert r.metadata["contact"]["lost"]
 
 
+class _Runaway:
+    """A user controller whose force grows tenfold every 20 ms, whatever it measures."""
+
+    dt_s = STEP
+
+    def __init__(self):
+        self.force = 1.0
+
+    def step(self, measurements):
+        self.force *= 10.0 ** (STEP / 0.02)
+        return np.array([self.force, self.force])
+
+
+def test_diverging_run_is_a_solver_error_not_overflowing_signals(vehicle, speed):
+    # what a multibody run reports as a failed time integration: signals of a run that has
+    # grown beyond any physical motion end the linearised run with a SolverError, so a
+    # sweep records the case as failed instead of taking spectra of overflowing values
+    from railride.errors import SolverError
+    from railride.fmbs import simulate_inputs
+
+    wi = harmonic_inputs(vehicle, speed, 2.0, 0.001, 3.0, STEP)
+    with pytest.raises(SolverError, match="diverged"):
+        simulate_inputs(vehicle, wi, lead_in_s=0.5, actuators=ActuatorInput(_Runaway(), "secondary"),
+                        settings=_settings("linearised"))
+
+
 def test_rod_correction_is_the_cubic_term_of_the_spring_energy():
     # the rods' end force kept by linear_rod_terms: the exact spring force minus its
     # linear part, to third order in the end displacement d

@@ -73,6 +73,11 @@ class _Stored:
         return self.data[int(sensor)]
 
 
+#: Accelerations [m/s^2] no run of a rail vehicle reaches (1e5 g): a linearised run beyond
+#: them has diverged (the multibody run fails in its Newton iterations long before).
+DIVERGED_ACCELERATION_MPS2 = 1.0e6
+
+
 def rail_offsets(rails: RailInputs, fm) -> np.ndarray:
     """The 16 offset inputs (lateral, vertical of each wheel, track frame) at every step."""
     out = np.empty((rails.z.shape[0], 16))
@@ -322,6 +327,10 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
         acc += f_el @ Sae.T
     sm = lin.sensors
     Y = sm.y0 + q @ sm.jq.T + v @ sm.jv.T + acc @ sm.ja.T + O @ sm.jo.T
+    if not (np.all(np.isfinite(Y)) and np.all(np.abs(acc) < DIVERGED_ACCELERATION_MPS2)):
+        # an unstable loop grown for long: finite states, absurd (or overflowing) signals
+        raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop: "
+                          f"accelerations beyond {DIVERGED_ACCELERATION_MPS2:g} m/s^2)")
     data = {}
     for s in sm.numbers:
         r = sm.rows(s)
