@@ -41,7 +41,7 @@ def test_design_model_is_exact(vehicle, scheme, carbody):
     # of the model the loop runs on (to rounding). In the seed's vertical model (beam) bogie
     # pitch never reaches them in the secondary stage, so it is dropped. In the FE-matched
     # and rigid matched models the traction links couple bogie pitch to the car body, so
-    # it stays (dropping it there changed the car-centre response 30-fold at 7 Hz).
+    # it stays (dropping it there makes the car-centre response about 6x too small at 7 Hz).
     p = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     m = p.design_model(ACCELERATION_OUTPUTS)
     dropped = len(BOGIE_PITCH_STATES) if (scheme.endswith("secondary")

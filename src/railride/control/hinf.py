@@ -135,6 +135,8 @@ def _design_hinf(plant, sf, fs_hz, weights, settings, gamma_guess, base) -> Cont
         "synthesis_time_s": syn.time_s,
         "settings": asdict(settings), "weights": weights.to_dict(),
     }
+    if want_reduced and reduced is None:
+        info["reduction_refused"] = "truncated loop failed its continuous checks"
     sampled_plant = plant.discretise(1.0 / fs_hz)
     trial = _sampled(plant, Ak, Bk, *controller_in_newtons(gp, Ck, Dk), fs_hz)
     if reduced is not None:

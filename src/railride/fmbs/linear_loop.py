@@ -39,6 +39,8 @@ class Corrections:
     k_f : flange stiffness [N/m]
     axis : unit axis of each rod at the static state, ``(n_r, 3)``
     k_over_2l : ``k / (2 L)`` of each rod [N/m^2]
+    accel : ``M^-1 G``, ``(n, 4 + 3 n_r)``: generalised acceleration per unit force (the
+        forces' share of the sensors' acceleration readings), or None
     """
 
     rows: np.ndarray
@@ -48,13 +50,14 @@ class Corrections:
     k_f: float
     axis: np.ndarray
     k_over_2l: np.ndarray
+    accel: np.ndarray | None = None
 
     def padded(self, n_extra: int) -> "Corrections":
         """The same with ``n_extra`` further states (a controller's) that it does not touch."""
         m = self.rows.shape[0]
         return Corrections(np.hstack([self.rows, np.zeros((m, n_extra))]),
                            np.vstack([self.cols, np.zeros((n_extra, m))]), self.up, self.low,
-                           self.k_f, self.axis, self.k_over_2l)
+                           self.k_f, self.axis, self.k_over_2l, self.accel)
 
     def __post_init__(self) -> None:
         # each rod's end force is a quadratic form of its d: rod_c = d' Q_c d with

@@ -283,14 +283,14 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                 c = sv.step()
                 coef_rec[k + 1] = c
                 s = SPLIT * c[pick]
-                z = ad @ x + w[k - c0] + be0 @ f_el
+                # the held flange/rod forces first, so the valve sees the step's end state
+                z = ad @ x + w[k - c0] + be0 @ f_el + corr.cols @ f_c
                 # v_e = Ce x1 with x1 = z + Be1 S v_e  ->  (I - Ce Be1 S) v_e = Ce z
                 v_e = np.linalg.solve(np.eye(s.size) - ce_be1 * s, ce_x @ z)
                 f_el = s * v_e
                 x = z + be1 @ f_el
             else:
-                x = ad @ x + w[k - c0] + bw0 @ command
-            x += corr.cols @ f_c
+                x = ad @ x + w[k - c0] + bw0 @ command + corr.cols @ f_c
             X[k + 1] = x
         if not np.all(np.isfinite(x)):
             raise SolverError(f"linearised run of the 3-D vehicle diverged by t = {c1 * h:.3f} s "
@@ -305,11 +305,11 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     return _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
                    cmd_rec if act is not None else None,
                    coef_rec if valve else None, wall, cpu, setup_s,
-                   F_fl)
+                   F_fl, F_c @ corr.accel.T if corr.accel is not None else None)
 
 
 def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
-            cmd_rec, coef_rec, wall, cpu, setup_s, F_fl) -> SimulationResult:
+            cmd_rec, coef_rec, wall, cpu, setup_s, F_fl, acc_c=None) -> SimulationResult:
     h, every = fm.settings.step_s, fm.settings.output_every
     n = lin.n
     idx = np.arange(0, X.shape[0], every)
@@ -319,6 +319,8 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
     valve = coef_rec is not None
     q, v = Xs[:, :n], Xs[:, n:2 * n]
     acc = Xs @ Sa.T + O @ Sao.T
+    if acc_c is not None:       # the flange and rod forces held over each step
+        acc += acc_c if every == 1 else acc_c[idx]
     f_el = None
     if valve:
         ce = np.array([-lin.ext[e] for e in elements])
@@ -359,7 +361,8 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
     keep = times >= float(lead_in_s) - 1e-12
     loads = np.column_stack([sig[f"wheel_load_{x}"] for x in tags])
     below = loads < 0.0
-    lifted = {tag: {"releases": 0, "time_s": float(np.sum(below[:, k]) * h * every),
+    onsets = below[0] + np.sum(np.diff(below.astype(int), axis=0) == 1, axis=0)
+    lifted = {tag: {"releases": int(onsets[k]), "time_s": float(np.sum(below[:, k]) * h * every),
                     "min_normal_force_n": float(loads[:, k].min())}
               for k, tag in enumerate(tags) if below[:, k].any()}
     flanges = fm.flanges

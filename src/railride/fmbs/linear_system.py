@@ -337,4 +337,5 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     else:
         up = np.full((rails.y.shape[0], 4), np.inf)
         low, k_f = -up, 0.0
-    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness / (2.0 * r.length))
+    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness / (2.0 * r.length),
+                       B[n:2 * n])

@@ -50,7 +50,8 @@ class SolverSettings:
         integration of the nonlinear system, the reference and default) or ``"linearised"``
         (the vehicle linearised about its static state as a linear time-invariant system,
         discretised exactly and stepped with the track and the controller in the loop,
-        :mod:`railride.fmbs.linear_run`; no loss of contact, no flange contact)
+        :mod:`railride.fmbs.linear_run`; no loss of contact (a pulling contact is warned
+        of), the flange stops kept)
     linear_modal : the linearised run steps the sampled plant in modal coordinates
         (element-wise, :mod:`railride.fmbs.linear_loop`): passive runs, and controlled runs
         above 300 states of plant and controller; ``False``: always dense matrices
