@@ -29,8 +29,9 @@ not meet (docs/pitfalls.md). Instead:
    RMS; 1.5-2 x the optimum gave stable controllers with better RMS (docs/pitfalls.md, confirmed by
    the tests: the controller at 1.5 x is stable);
 4. optional balanced truncation (``ct.balred``) to ``order`` states, kept only if the
-   reduced loop is still stable with norm and grid peak <= gamma (else the full controller
-   is used and the record says so). The controller used is always checked on the grid;
+   reduced loop is still stable with norm and grid peak <= gamma and its sampled loop on
+   the full 9-DOF plant is stable (else the full controller is used, and the record's
+   ``reduction_refused`` says why). The controller used is always checked on the grid;
    the full-order one also by its exact norm;
 5. exact ZOH discretisation at the controller rate and a stability check of the sampled
    loop on the full 9-DOF plant (:func:`railride.control.controller.check_stable`).
