@@ -49,6 +49,19 @@ def _deviation(new, ref):
     return {p: new[p] / ref[p] - 1.0 for p in POSITIONS}
 
 
+def _mechanical_system(vehicle, speed):
+    """(fm, lin, A, Bo): the linearised vehicle's first-order state matrix and its
+    rail-offset input columns (no devices)."""
+    fm = FmbsVehicle(vehicle, speed, settings=_settings("linearised"))
+    fm.static_equilibrium()
+    lin = linearised_vehicle(fm)
+    n = lin.n
+    minv = np.linalg.inv(lin.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ lin.K, -minv @ lin.D]])
+    Bo = np.vstack([np.zeros((n, 16)), minv @ lin.b_offset])
+    return fm, lin, A, Bo
+
+
 # ---- discretisation -------------------------------------------------------------------------
 
 def test_foh_discretisation_is_exact_for_a_ramp_and_zoh_for_a_held_input():
@@ -77,13 +90,8 @@ def test_foh_discretisation_is_exact_for_a_ramp_and_zoh_for_a_held_input():
 def test_linear_run_step_response_equals_the_continuous_solution(vehicle, speed):
     # the sampled vehicle (1 ms) against the matrix exponential of the continuous
     # system at the sample times, for a held rail lift at all wheels
-    fm = FmbsVehicle(vehicle, speed, settings=_settings("linearised"))
-    fm.static_equilibrium()
-    lin = linearised_vehicle(fm)
+    fm, lin, A, Bo = _mechanical_system(vehicle, speed)
     n = lin.n
-    minv = np.linalg.inv(lin.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ lin.K, -minv @ lin.D]])
-    Bo = np.vstack([np.zeros((n, 16)), minv @ lin.b_offset])
     ad, b0, b1, _ = discretise_foh_zoh(A, Bo, np.zeros((2 * n, 0)), STEP)
     u = np.zeros(16)
     u[1::2] = 1e-3                                   # 1 mm rail lift, all wheels
@@ -101,13 +109,8 @@ def test_linear_run_step_response_equals_the_continuous_solution(vehicle, speed)
 
 
 def test_modal_stepping_equals_the_dense_recursion(vehicle, speed):
-    fm = FmbsVehicle(vehicle, speed, settings=_settings("linearised"))
-    fm.static_equilibrium()
-    lin = linearised_vehicle(fm)
+    fm, lin, A, Bo = _mechanical_system(vehicle, speed)
     n = lin.n
-    minv = np.linalg.inv(lin.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ lin.K, -minv @ lin.D]])
-    Bo = np.vstack([np.zeros((n, 16)), minv @ lin.b_offset])
     ad, b0, b1, _ = discretise_foh_zoh(A, Bo, np.zeros((2 * n, 0)), STEP)
     rng = np.random.default_rng(1)
     off = np.cumsum(rng.normal(0, 1e-5, (2500, 16)), axis=0)
@@ -202,12 +205,8 @@ def test_free_vehicle_energy_of_an_initial_disturbance_decays(vehicle, speed):
     # track still, no controller: a bounce and roll velocity of the car body at t = 0;
     # the mechanical energy 1/2 v'Mv + 1/2 q'Kq (K symmetrised; the creep terms make it
     # non-symmetric) dies out and never grows much above its start
-    fm = FmbsVehicle(vehicle, speed, settings=_settings("linearised"))
-    fm.static_equilibrium()
-    lin = linearised_vehicle(fm)
+    fm, lin, A, _ = _mechanical_system(vehicle, speed)
     n = lin.n
-    minv = np.linalg.inv(lin.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ lin.K, -minv @ lin.D]])
     ad, b0, b1, _ = discretise_foh_zoh(A, np.zeros((2 * n, 16)), np.zeros((2 * n, 0)), STEP)
     idx = fm.mbs.GetNodeODE2Index(fm.carbody.node_numbers[0])
     x0 = np.zeros(2 * n)

@@ -50,7 +50,7 @@ from .inputs import RailInputs
 from .linear_loop import modal_form, step_dense, step_modal, step_modal_controlled
 from .linear_system import (SPLIT, LinearisedVehicle, corrections, discretise_foh_zoh,
                             linearised_vehicle)
-from .sensors import collect_signals
+from .sensors import add_relative_lateral, collect_signals
 
 CHUNK = 2000
 """Steps whose rail-input terms are formed in one matrix product."""
@@ -342,10 +342,7 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
             data[int(s)] = np.column_stack([t, F_fl[idx, i]])
     shim = _Stored(data)
     times, sig, units = collect_signals(shim, fm.model, fm.sensors, None)
-    centre = 0.5 * (rails.y[::every, 0::2] + rails.y[::every, 1::2])
-    for i in range(4):
-        sig[f"y_rel_wheelset{i + 1}"] = sig[f"y_wheelset{i + 1}"] - centre[:, i]
-        units[f"y_rel_wheelset{i + 1}"] = "m"
+    centre = add_relative_lateral(sig, units, rails.y, every)
     if act is not None:
         for d, dev in enumerate(act.devices):
             sig[f"cmd_{dev}"] = cmd_rec[idx, d].copy()

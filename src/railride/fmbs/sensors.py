@@ -170,6 +170,20 @@ def device_dampers(scheme: str) -> dict[str, tuple[str, str]]:
     raise ValueError(f"unknown scheme {scheme!r}")
 
 
+def add_relative_lateral(sig: dict[str, np.ndarray], units: dict[str, str],
+                         rails_y: np.ndarray, every: int) -> np.ndarray:
+    """Add ``y_rel_wheelset1..4``: each wheelset's lateral displacement relative to the
+    track centre line (mean of its two rails' lateral positions ``rails_y``, (n_steps + 1,
+    8) [m], left/right per wheelset, subsampled by ``every``) [m].
+
+    Returns the centre line under each wheelset, (n_out, 4) [m]."""
+    centre = 0.5 * (rails_y[::every, 0::2] + rails_y[::every, 1::2])
+    for i in range(4):
+        sig[f"y_rel_wheelset{i + 1}"] = sig[f"y_wheelset{i + 1}"] - centre[:, i]
+        units[f"y_rel_wheelset{i + 1}"] = "m"
+    return centre
+
+
 def collect_signals(mbs, model: VehicleModel, sensors: SensorSet,
                     active: np.ndarray | None = None
                     ) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, str]]:

@@ -47,7 +47,8 @@ from .diagnostics import ContactLoss, RunDiagnostics, solver_statistics
 from .flange import add_flanges, lateral_summary
 from .inputs import ContactMonitor, RailInputs
 from .linear_suspension import LinearSuspension, linearise_suspension
-from .sensors import SensorSet, add_sensors, collect_signals, device_dampers, floor_points
+from .sensors import (SensorSet, add_relative_lateral, add_sensors, collect_signals,
+                      device_dampers, floor_points)
 from .settings import SolverSettings, quiet_exudyn
 
 
@@ -289,11 +290,7 @@ class FmbsVehicle:
                                f"{mbs.systemData.GetTime():.3f} s of {n_steps * h:g} s (Newton "
                                f"did not converge at step {h:g} s: a diverging run)")
         t, sig, units = collect_signals(mbs, self.model, self.sensors, active)
-        # wheelset lateral displacement relative to the track centre line (mean of its rails)
-        centre = 0.5 * (rails.y[::every, 0::2] + rails.y[::every, 1::2])
-        for i in range(4):
-            sig[f"y_rel_wheelset{i + 1}"] = sig[f"y_wheelset{i + 1}"] - centre[:, i]
-            units[f"y_rel_wheelset{i + 1}"] = "m"
+        centre = add_relative_lateral(sig, units, rails.y, every)
         if hook is not None:
             s2, u2 = hook.signals()
             sig.update(s2)
