@@ -71,7 +71,7 @@ def test_matched_secondary_model_needs_bogie_pitch(vehicle):
         track = np.concatenate([np.exp(-w * tau), w * np.exp(-w * tau)])   # z_w, dz_w
         return abs(frequency_response(system, np.array([f_hz]))[0, row, :8] @ track)
 
-    assert centre(s, rows[0], 7.0) > 3.0 * centre(cut, 0, 7.0)
+    assert centre(s, rows[0], 7.0) > 5.0 * centre(cut, 0, 7.0)    # 5.9 measured
     assert centre(s, rows[0], 2.0) == pytest.approx(centre(cut, 0, 2.0), rel=0.01)
 
 
