@@ -15,7 +15,8 @@ from ..schemes import SCHEME_NAMES as SCHEMES
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
                      add_formulation_args, add_track_args, add_vehicle_args,
-                     add_vehicle_formulation_arg, build_track, positive_arg,
+                     add_semi_active_design_arg, add_vehicle_formulation_arg,
+                     build_track, positive_arg,
                      print_comfort_table, speed_ms, track_metadata)
 
 DEFAULT_DURATION_S = 30.0
@@ -55,6 +56,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_actuator_weight_arg(p)
     add_formulation_args(p)
     add_vehicle_formulation_arg(p)
+    add_semi_active_design_arg(p)
     p.add_argument("--controller-hz", type=float, default=1000.0,
                    help="controller rate [Hz] (a whole number of solver steps per sample)")
     p.add_argument("--sensor", metavar="X,Y", action="append", default=[],
@@ -110,7 +112,8 @@ def _design(args: argparse.Namespace, vehicle):
                                                             "--controller-hz", "Hz"),
         design_model=_design_carbody(args),
         actuator_level_per_n=actuator_level(args.actuator_weight),
-        flexible=not args.rigid, carbody_formulation=args.carbody_formulation)
+        flexible=not args.rigid, carbody_formulation=args.carbody_formulation,
+        semi_active_design=args.semi_active_design)
 
 
 def _stability(args: argparse.Namespace, vehicle, design, speed: float, settings) -> dict:

@@ -11,7 +11,8 @@ from ..validation import ValidationConfig, build_track, run_validation, summary_
 from ..vehicle import load_vehicle
 from .common import (DEFAULT_TRACK_PSD, actuator_level, add_actuator_weight_arg,
                      add_formulation_args, add_vehicle_args,
-                     add_vehicle_formulation_arg, check_seed, positive_arg,
+                     add_semi_active_design_arg, add_vehicle_formulation_arg,
+                     check_seed, positive_arg,
                      speed_ms)
 
 
@@ -37,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     add_actuator_weight_arg(p)
     add_formulation_args(p)
     add_vehicle_formulation_arg(p)
+    add_semi_active_design_arg(p)
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")
     p.add_argument("--json", metavar="OUT", help="write the summary JSON")
     p.add_argument("--jobs", type=int, default=None, help="worker processes (default: CPUs)")
@@ -56,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
             "actuator_level_per_n": actuator_level(args.actuator_weight),
             "carbody_formulation": args.carbody_formulation,
             "suspension_formulation": args.suspension_formulation,
-            "vehicle_formulation": args.vehicle_formulation}
+            "vehicle_formulation": args.vehicle_formulation,
+            "semi_active_design": args.semi_active_design}
     if args.duration_s is not None:
         over["duration_s"] = positive_arg(args.duration_s, "--duration-s", "s")
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)

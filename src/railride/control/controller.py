@@ -3,7 +3,7 @@
 A controller runs at a fixed interval ``dt_s``. At sample k it takes the measurement
 vector ``m[k]`` and returns the device commands ``u[k]`` to hold over the next interval::
 
-    m[k] = [accelerations (sensor_names), vrel of each device (semi-active only)]
+    m[k] = [sensor_names, vrel of each device (semi-active only, if not a sensor)]
     r[k] = C xc[k] + Dy a[k]                      reference forces [N]
     u[k] = r[k]                                   full-active
          = semi_active(r[k], vrel[k])             semi-active, force-lag mode (seed Eq. 9)
@@ -11,7 +11,9 @@ vector ``m[k]`` and returns the device commands ``u[k]`` to hold over the next i
     c_dem[k] = semi_active.coefficient(r[k], vrel[k])    rounding) [N], c_dem [N s/m]
     xc[k+1] = A xc[k] + By a[k] + Bu u[k]
 
-with ``a[k]`` the accelerations. Measurement vector, in this order:
+with ``a[k]`` the sensor inputs (the accelerations; a semi-active design made about a
+nominal damper also reads the device velocities, see
+:mod:`railride.control.semi_active_design`). Measurement vector, in this order:
 
 * ``acc_front, acc_centre, acc_rear`` [m/s^2]: car-body floor over the front bogie, at the
   centre, over the rear bogie (vertical, up positive);
@@ -56,7 +58,8 @@ class ControllerMatrices:
     ----------
     A, By, Bu, C, Dy : controller matrices (state order n_c; By/Dy take the accelerations)
     dt_s : sample interval [s]
-    sensor_names : accelerations taken, in order (names of 9-DOF outputs)
+    sensor_names : inputs of the linear controller, in order (names of 9-DOF outputs: the
+        accelerations, and ``vrel_<d>`` for a design about a nominal damper)
     devices : device labels (``s1, s2`` or ``p1..p4``)
     semi_active : clipping law of a semi-active scheme (its ``mode`` says whether the valve
         or the force lags), ``None`` for full-active
@@ -83,7 +86,7 @@ class ControllerMatrices:
     def measurement_names(self) -> tuple[str, ...]:
         """Names of the entries of the measurement vector passed to :meth:`Controller.step`."""
         vrel = tuple(f"vrel_{d}" for d in self.devices) if self.semi_active else ()
-        return self.sensor_names + vrel
+        return self.sensor_names + tuple(v for v in vrel if v not in self.sensor_names)
 
     @property
     def command_names(self) -> tuple[str, ...]:
@@ -115,6 +118,11 @@ class Controller:
         self._C, self._Dy = m.C.copy(), m.Dy.copy()
         self._na = len(m.sensor_names)
         self._nm = len(m.measurement_names)
+        names = m.measurement_names
+        iv = [names.index(f"vrel_{d}") for d in m.devices] if m.semi_active else []
+        #: where the device velocities sit in the measurement vector (a slice: no copy)
+        self._v = (slice(iv[0], iv[-1] + 1) if iv and iv == list(range(iv[0], iv[-1] + 1))
+                   else np.array(iv, dtype=int))
         self._law = m.semi_active
         self._valve = m.semi_active is not None and m.semi_active.is_valve
         self._use_bu = bool(np.any(self._Bu))
@@ -157,7 +165,7 @@ class Controller:
         a = m[:self._na]
         u = self._C @ self.state + self._Dy @ a
         if self._law is not None:
-            v = m[self._na:]
+            v = m[self._v]
             if self._valve:
                 c = self._law.coefficient(u, v, out=self.demanded_coefficient)
                 u = c * v

@@ -146,7 +146,9 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
         if variant:
             extra["ninedof_rms_wk"] = _ninedof_closed_loop_wk(case, vehicle, ctrl)
         extra["design"] = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
-                                                     "plant_reduction") if k in ctrl.info}
+                                                     "plant_reduction",
+                                                     "nominal_damping_ns_per_m")
+                           if k in ctrl.info}
     t0 = time.perf_counter()
     try:
         result = simulate_inputs(vehicle, wi, setup.lead_in_s, flexible, actuators,

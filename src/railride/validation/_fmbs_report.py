@@ -48,10 +48,13 @@ def summary_table(result: dict[str, Any]) -> str:
         lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(m_f)} | {_f(m_c)} | {_f(f_f)} | "
                      f"{_f(f_c)} | {ch_f} | {ch_c} | {seed} |")
     lines.append("")
-    design = result.get("controllers", {}).get("design_model", "beam")
+    ctrl = result.get("controllers", {})
+    design = ctrl.get("design_model", "beam")
+    rule = ctrl.get("semi_active_design", "clipped-active")
     lines.append("9-DOF: the seed's beam model; matched: the FE-matched simplified model; both "
                  f"run the same controllers, designed on the {design} model (— where a design "
-                 "is unstable on that model).")
+                 f"is unstable on that model); semi-active design rule: {rule} "
+                 "(docs/controllers.md).")
     return "\n".join(lines)
 
 

@@ -18,6 +18,9 @@ import numpy as np
 
 from ..control import (ActuatorWeight, ControlPlant, ControllerMatrices, HinfWeights,
                        LqgSettings, design_hinf, design_lqg, track_weights_from_inputs)
+from ..control.semi_active_design import (SEMI_ACTIVE_DESIGNS, about_nominal_damper,
+                                          nominal_damping, nominal_design_vehicle,
+                                          semi_active_design_of)
 from ..control.weights import TABLE2_LEVEL
 from ..schemes import stage_of
 from ..track import Irregularity, WheelInputs, load_track_csv, wheel_inputs
@@ -86,6 +89,8 @@ class ValidationDesign:
     design_model : ``"beam"``, ``"fe"``, ``"rigid"`` or ``"3d"``
     flexible, fmbs_step_s, carbody_formulation, suspension_formulation : the 3-D vehicle
         of the ``"3d"`` design model (``None`` for the 9-DOF design models)
+    semi_active_design : how a semi-active scheme gets its controller
+        (:data:`railride.control.semi_active_design.SEMI_ACTIVE_DESIGNS`)
     """
 
     track: TrackSpec
@@ -98,6 +103,7 @@ class ValidationDesign:
     fmbs_step_s: float | None = None
     carbody_formulation: str | None = None
     suspension_formulation: str | None = None
+    semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -130,6 +136,8 @@ class ValidationSetup:
     design_model : the design model's car body, resolved (``beam``, ``fe``, ``rigid``, ``3d``)
     carbody_formulation, suspension_formulation, vehicle_formulation : the 3-D solver's
         formulations (:class:`railride.fmbs.SolverSettings`)
+    semi_active_design : how a semi-active scheme gets its controller
+        (:mod:`railride.control.semi_active_design`)
     """
 
     track: TrackSpec
@@ -145,6 +153,7 @@ class ValidationSetup:
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = "connectors"
     vehicle_formulation: str = "multibody"
+    semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -172,7 +181,7 @@ class ValidationSetup:
             self.actuator_level_per_n, self.design_model,
             self.flexible if three_d else None, self.fmbs_step_s if three_d else None,
             self.carbody_formulation if three_d else None,
-            self.suspension_formulation if three_d else None)
+            self.suspension_formulation if three_d else None, self.semi_active_design)
 
 
 def design_carbody(design_model: str, flexible: bool) -> str:
@@ -194,9 +203,12 @@ def ninedof_carbody(design_model: str, flexible: bool = True) -> str:
 
 def design_key(vehicle: Vehicle, design: ValidationDesign, scheme: str, controller: str,
                sf: float, fs_hz: float) -> DesignKey:
-    """Key of a scheme's design: its stage's (the semi-active scheme shares the design)."""
+    """Key of a scheme's design: its stage's, and whether it is the full-active one (which
+    the semi-active scheme shares under the ``"clipped-active"`` rule) or the semi-active
+    scheme's own (``"about-passive"``, :mod:`railride.control.semi_active_design`)."""
     return DesignKey(vehicle, stage_of(scheme), controller, float(sf),
-                     float(vehicle.mechatronic.actuator_response_time), float(fs_hz), design)
+                     float(vehicle.mechatronic.actuator_response_time), float(fs_hz), design,
+                     semi_active_design_of(scheme, design.semi_active_design))
 
 
 def run_inputs(track: TrackSpec, speed_kmh: float, run_s: float, vehicle: Vehicle,
@@ -230,9 +242,15 @@ def design_plant(vehicle: Vehicle, scheme: str, design: ValidationDesign, speed_
 
 def make_design(key: DesignKey) -> ControllerMatrices:
     """The controller of a design key, on the stage's full-active plant (the semi-active
-    scheme attaches its clipping law, :func:`for_scheme`)."""
+    scheme attaches its clipping law, :func:`for_scheme`); for a semi-active scheme's own
+    design the plant has the passive vehicle's damping in the stage and the controller
+    adds the nominal damper's force (:mod:`railride.control.semi_active_design`)."""
     d: ValidationDesign = key.setup
     vehicle, fs_hz = key.vehicle, key.fs_hz
+    about_passive = key.device == "semi-active"
+    if about_passive:
+        c0 = nominal_damping(vehicle, key.stage)
+        vehicle = nominal_design_vehicle(vehicle, key.stage)
     wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
                        fs_hz)
     v = d.design_speed_kmh / 3.6
@@ -252,7 +270,7 @@ def make_design(key: DesignKey) -> ControllerMatrices:
     if reduction is not None:   # the 3-D design model: its reduction goes with the record
         ctrl = dataclasses.replace(ctrl, info={**ctrl.info,
                                                "plant_reduction": reduction.to_dict()})
-    return ctrl
+    return about_nominal_damper(ctrl, c0) if about_passive else ctrl
 
 
 def for_scheme(ctrl: ControllerMatrices, vehicle: Vehicle, scheme: str) -> ControllerMatrices:

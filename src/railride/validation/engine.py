@@ -84,14 +84,17 @@ class DesignKey:
     Attributes
     ----------
     vehicle : the nominal vehicle the design model is built from
-    stage : ``"secondary"`` or ``"primary"``; the design is made on the stage's full-active
-        plant, its semi-active scheme attaches its clipping law when it runs
+    stage : ``"secondary"`` or ``"primary"``; the design is made on the stage's plant
+        (``device`` says which), a semi-active scheme attaches its clipping law when it runs
     controller : ``"hinf"`` or ``"lqg"``
     sf : scaling factor [-]
     tr_s : device response time inside the design plant [s]
     fs_hz : controller rate [Hz]
     setup : the study's frozen design settings (weights, design model, track, ...), with
         ``to_dict()``
+    device : ``"active"``: the stage's full-active design, which its semi-active scheme
+        shares under the seed's rule; ``"semi-active"``: a semi-active scheme's own design
+        (:mod:`railride.control.semi_active_design`, rule ``"about-passive"``)
     """
 
     vehicle: Vehicle
@@ -101,11 +104,12 @@ class DesignKey:
     tr_s: float
     fs_hz: float
     setup: Any
+    device: str = "active"
 
     def to_json(self) -> dict[str, Any]:
         return {"vehicle": vehicle_id(self.vehicle), "stage": self.stage,
                 "controller": self.controller, "sf": self.sf, "tr_s": self.tr_s,
-                "fs_hz": self.fs_hz, "setup": _plain(self.setup)}
+                "fs_hz": self.fs_hz, "setup": _plain(self.setup), "device": self.device}
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 
+from ..control.semi_active_design import SEMI_ACTIVE_DESIGNS, check_semi_active_design
 from ..control.weights import TABLE2_LEVEL
 from ..errors import InputError
 from ..results import package_versions, write_json_atomic
@@ -49,7 +50,7 @@ from .model_match import add_matched, model_differences
 from ._fmbs_setup import design_carbody
 from .runner import run_cases
 
-VALIDATION_TAG = "fmbs-validation-v6"
+VALIDATION_TAG = "fmbs-validation-v7"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
@@ -91,6 +92,11 @@ class ValidationConfig:
     vehicle_formulation : ``"multibody"`` (Exudyn's time integration, the default and the
         reference) or ``"linearised"`` (the 3-D vehicle as a linear system about its static
         state, many times faster; its accuracy in docs/speed.md)
+    semi_active_design : how a semi-active scheme gets its controller: ``"about-passive"``
+        (default: its own design, made on the stage plant with the passive vehicle's damping,
+        the device at that nominal coefficient plus the design's correction) or
+        ``"clipped-active"`` (the seed's rule: the stage's full-active design, clipped);
+        :mod:`railride.control.semi_active_design`
     workers : processes (default: CPUs); ``scheduler``: Dask address or None
     """
 
@@ -108,6 +114,7 @@ class ValidationConfig:
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
     vehicle_formulation: str = "multibody"
+    semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
     robustness: tuple[tuple[str, float, float], ...] = (
         ("car-body mass -20 %", 0.8, 1.0), ("car-body mass +20 %", 1.2, 1.0),
         ("suspension -20 %", 1.0, 0.8), ("suspension +20 %", 1.0, 1.2))
@@ -122,6 +129,7 @@ class ValidationConfig:
         SolverSettings(step_s=self.fmbs_step_s, carbody_formulation=self.carbody_formulation,
                        suspension_formulation=self.suspension_formulation,
                        vehicle_formulation=self.vehicle_formulation)
+        check_semi_active_design(self.semi_active_design)
         if self.design_model not in DESIGN_MODELS:
             raise InputError(f"design model {self.design_model!r}: expected "
                              f"{', '.join(DESIGN_MODELS)}")
@@ -217,7 +225,8 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
         actuator_level_per_n=cfg.actuator_level_per_n, design_model=cfg.design_carbody,
         carbody_formulation=cfg.carbody_formulation,
         suspension_formulation=cfg.suspension_formulation,
-        vehicle_formulation=cfg.vehicle_formulation)
+        vehicle_formulation=cfg.vehicle_formulation,
+        semi_active_design=cfg.semi_active_design)
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
@@ -305,7 +314,8 @@ def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
                         "hinf_weights": {"actuator_f_high_hz": cfg.actuator_f_high_hz,
                                          "actuator_level_per_n": cfg.actuator_level_per_n,
                                          "same_for_all_schemes": True},
-                        "hinf_sf": cfg.hinf_sf, "lqg_sf": cfg.lqg_sf},
+                        "hinf_sf": cfg.hinf_sf, "lqg_sf": cfg.lqg_sf,
+                        "semi_active_design": cfg.semi_active_design},
         "residual_damping_baseline": baseline,
         "ninedof": {s: pick(nd_at[s]) for s in work.SCHEMES},
         "fmbs": {s: pick(fmbs_at[s]) for s in work.SCHEMES},

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..control import ControlPlant, Controller
 from ..control.controller import spectral_radius
+from ..control.semi_active_design import SEMI_ACTIVE_DESIGNS, check_semi_active_design
 from ..control.weights import TABLE2_LEVEL
 from ..errors import InputError
 from ..schemes import stage_of
@@ -57,7 +58,8 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
                              lead_in_s: float = ValidationConfig.lead_in_s,
                              actuator_level_per_n: float = TABLE2_LEVEL,
                              flexible: bool = True,
-                             carbody_formulation: str = "constant-mass"
+                             carbody_formulation: str = "constant-mass",
+                             semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
                              ) -> SchemeController:
     """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
 
@@ -67,8 +69,10 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights
     are fitted to the wheel inputs of a 100 s record of ``track_spec`` (``{"psd", "seed",
     "band_m"}`` or ``{"file"}``, default the validation's FRA 5, seed 1, 1-150 m), LQG's
-    process noise to the same. Designs are kept in the process's design cache
-    (:data:`railride.validation.engine.DESIGNS`), shared with :func:`run_validation`.
+    process noise to the same. A semi-active scheme gets its controller by the rule
+    ``semi_active_design`` (:mod:`railride.control.semi_active_design`). Designs are kept
+    in the process's design cache (:data:`railride.validation.engine.DESIGNS`), shared
+    with :func:`run_validation`.
 
     Raises
     ------
@@ -92,7 +96,8 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
         fs_hz=float(fs_hz), flexible=bool(flexible), design_speed_kmh=float(design_speed_kmh),
         actuator_f_high_hz=float(actuator_f_high_hz),
         actuator_level_per_n=float(actuator_level_per_n), design_model=design_model,
-        carbody_formulation=carbody_formulation).design()
+        carbody_formulation=carbody_formulation,
+        semi_active_design=check_semi_active_design(semi_active_design)).design()
     key = work.design_key(vehicle, design, scheme, controller, float(sf), float(fs_hz))
     try:
         if key not in DESIGNS:
@@ -101,13 +106,16 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     except (ValueError, np.linalg.LinAlgError) as exc:
         raise InputError(f"{controller} design of {scheme}: {exc}".splitlines()[0]) from None
     record = {"controller": controller, "sf": float(sf), "design_model": design_model,
+              "semi_active_design": semi_active_design,
               "design_speed_kmh": float(design_speed_kmh), "fs_hz": float(fs_hz),
               "track": track, "design_record_s": work.DESIGN_RECORD_S,
               "actuator_f_high_hz": float(actuator_f_high_hz),
               "actuator_level_per_n": float(actuator_level_per_n),
               "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
               "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
-                                                   "plant_reduction") if k in ctrl.info},
+                                                   "plant_reduction",
+                                                   "nominal_damping_ns_per_m")
+                         if k in ctrl.info},
               "ninedof_spectral_radius": _design_model_spectral_radius(
                   vehicle, scheme, work.ninedof_carbody(design_model, flexible), ctrl)}
     return SchemeController(scheme, ctrl, ActuatorInput(Controller(ctrl), stage_of(scheme)),
