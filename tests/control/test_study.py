@@ -113,3 +113,34 @@ def test_cli_full_study(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert len(data["cases"]) == 80 and len(data["response_time"]) == 24
     assert "passive" in capsys.readouterr().out
+
+
+
+@pytest.mark.slow
+def test_study_semi_active_design_rule(small, tmp_path, vehicle):
+    """``about-passive``: the semi-active schemes get their own designs, made about the
+    passive dampers they replace; the full-active cases are the same designs as before.
+
+    On the seed's beam model the seed's rule is the better one for semi-active secondary
+    (measured, centre Wk: H-inf SF 0.3 0.134 against 0.173 m/s^2, SF 3 0.185 against 0.198;
+    LQG SF 0.1 0.154 against 0.280): its full-active design does not lean on the 1 Hz
+    forces a damper cannot give, unlike the one on the FE-matched model
+    (``tests/validation/test_semi_active_rule.py``). Slow: a second small study.
+    """
+    _, cfg, irr, base = small
+    from dataclasses import replace
+
+    res = run_study(vehicle, irr, replace(cfg, semi_active_design="about-passive"), tmp_path,
+                    {"psd": "fra5", "seed": 2}, progress=False)
+    old = {(c["scheme"], c["controller"], c["sf_level"]): c for c in base["cases"]}
+    new = {(c["scheme"], c["controller"], c["sf_level"]): c for c in res["cases"]}
+    for key, c in new.items():
+        if key[0].startswith("semi-active"):
+            assert c["design"]["nominal_damping_ns_per_m"] > 0
+            assert c["non_dissipative_fraction"] == 0.0
+            assert "nominal_damping_ns_per_m" not in old[key]["design"]
+        else:
+            assert "nominal_damping_ns_per_m" not in c["design"]
+            assert c["rms_wk"] == old[key]["rms_wk"]
+        if key[0] == "semi-active-secondary":
+            assert old[key]["rms_wk"]["centre"] < new[key]["rms_wk"]["centre"]

@@ -136,16 +136,17 @@ def actuator_level(text: str) -> float:
     return value
 
 
-def add_semi_active_design_arg(p: argparse.ArgumentParser) -> None:
+def add_semi_active_design_arg(p: argparse.ArgumentParser,
+                               default: str = "about-passive") -> None:
     """``--semi-active-design``: how a semi-active scheme gets its controller."""
     from ..control.semi_active_design import SEMI_ACTIVE_DESIGNS
 
-    p.add_argument("--semi-active-design", choices=SEMI_ACTIVE_DESIGNS,
-                   default=SEMI_ACTIVE_DESIGNS[0],
+    p.add_argument("--semi-active-design", choices=SEMI_ACTIVE_DESIGNS, default=default,
                    help="about-passive: the scheme's own design, made with the passive "
                         "vehicle's damping in the stage, the device at that coefficient plus "
-                        "the design's correction (default); clipped-active: the stage's "
-                        "full-active design, clipped (the seed's rule; docs/controllers.md)")
+                        "the design's correction; clipped-active: the stage's full-active "
+                        f"design, clipped (the seed's rule); default {default} "
+                        "(docs/controllers.md)")
 
 
 def add_vehicle_formulation_arg(p: argparse.ArgumentParser) -> None:

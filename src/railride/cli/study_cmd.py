@@ -10,7 +10,8 @@ from pathlib import Path
 from ..errors import InputError
 from ..results import write_json_atomic
 from ..vehicle import load_vehicle
-from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg, add_carbody_args, add_track_args, add_vehicle_args,
+from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg, add_carbody_args,
+                     add_semi_active_design_arg, add_track_args, add_vehicle_args,
                      build_track, positive_arg, speed_ms, track_metadata)
 
 DEFAULT_OUT = "study_ninedof"
@@ -50,6 +51,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="semi-active damper: the valve's coefficient lags and F = c v_rel never "
                         "pushes (coefficient, default) or the seed's Eq. 9 read literally, the "
                         "clipped force lags (force; for reproducing Table 2)")
+    add_semi_active_design_arg(q, default="clipped-active")   # the seed's rule
     add_carbody_args(q, with_fmax=False)   # FE modes up to 30 Hz, as the 3-D model
     q.add_argument("--no-progress", action="store_true", help="no progress bars")
     q.set_defaults(run=run)
@@ -93,6 +95,7 @@ def run(args: argparse.Namespace) -> int:
                       fs_hz=fs, actuator_weight=aw, jobs=jobs,
                       redesign_for_tr=not args.keep_10ms_design,
                       semi_active_lag=args.semi_active_lag, carbody=args.carbody,
+                      semi_active_design=args.semi_active_design,
                       hinf=HinfSettings(gamma_factor=args.gamma_factor,
                                         order=args.hinf_order or None))
     track = build_track(args, vehicle, LEAD_IN_S + duration)

@@ -21,6 +21,8 @@ from ..control import (ClosedLoopCase, ControlPlant, ControllerMatrices, HinfSet
                        HinfWeights, LqgSettings, design_hinf, design_lqg, iter_closed_loop)
 from ..control.actuators import SemiActiveLaw, non_dissipative_fraction
 from ..control.hinf import generalised_plant
+from ..control.semi_active_design import (about_nominal_damper, nominal_damping,
+                                          nominal_design_vehicle)
 from ..results import SimulationResult
 from ..schemes import REPORT_POSITIONS as POSITIONS
 from ..vehicle import Vehicle
@@ -41,16 +43,20 @@ class StudyDesign:
     hinf : H-infinity synthesis settings
     weights : H-infinity weights (track weights fitted to the study's track)
     carbody : car body of the design model (``"beam"`` or ``"fe"``)
+    semi_active_design : the semi-active schemes' design rule
+        (:mod:`railride.control.semi_active_design`)
     """
 
     lqg: LqgSettings
     hinf: HinfSettings
     weights: HinfWeights
     carbody: str
+    semi_active_design: str = "clipped-active"
 
     def to_dict(self) -> dict[str, Any]:
         return {"lqg": asdict(self.lqg), "hinf": asdict(self.hinf),
-                "weights": self.weights.to_dict(), "carbody": self.carbody}
+                "weights": self.weights.to_dict(), "carbody": self.carbody,
+                "semi_active_design": self.semi_active_design}
 
 
 @dataclass(frozen=True)
@@ -103,20 +109,22 @@ class StudyRunner(Runner):
         self.vehicle, self.w = vehicle, w
 
     def chain(self, key: DesignKey) -> Hashable:
-        return (key.stage, key.controller)
+        return (key.stage, key.controller, key.device)
 
     def chain_order(self, key: DesignKey) -> Any:
         return (key.tr_s, key.sf)
 
     def chain_rank(self, chain: Hashable) -> Any:
-        stage, controller = chain     # H-infinity and the primary stage take longest
+        stage, controller, _ = chain     # H-infinity and the primary stage take longest
         return (controller != "hinf", stage != "primary")
 
     def design(self, keys: Sequence[DesignKey]) -> list[ControllerMatrices]:
         """Design every key of a chain (gamma guesses chained along SF); full-active plant.
 
-        The semi-active scheme of the same stage has the same plant (residual damping) and
-        uses the same controller with its clipping law attached.
+        Under the ``"clipped-active"`` rule the semi-active scheme of the same stage has the
+        same plant (residual damping) and uses the same controller with its clipping law
+        attached; under ``"about-passive"`` it has its own designs (key ``device``), made
+        with the passive damping and returned with the nominal damper's feedback.
         """
         out = []
         guess, prev_sf = 0.1, None      # near the optimum of the default weights at SF 0.3
@@ -124,7 +132,10 @@ class StudyRunner(Runner):
         for k in keys:
             ds: StudyDesign = k.setup
             sf, tr = k.sf, k.tr_s
-            plant = ControlPlant.from_vehicle(k.vehicle, active_scheme(k.stage), tr,
+            about_passive = k.device == "semi-active"
+            design_vehicle = (nominal_design_vehicle(k.vehicle, k.stage) if about_passive
+                              else k.vehicle)
+            plant = ControlPlant.from_vehicle(design_vehicle, active_scheme(k.stage), tr,
                                               carbody=ds.carbody)
             t0 = time.perf_counter()
             if k.controller == "lqg":
@@ -136,6 +147,8 @@ class StudyRunner(Runner):
                     guess *= (sf / prev_sf) ** 0.4
                 c = design_hinf(plant, sf, k.fs_hz, ds.weights, ds.hinf, guess, bases[tr])
                 guess, prev_sf = c.info["gamma_opt"], sf
+            if about_passive:
+                c = about_nominal_damper(c, nominal_damping(k.vehicle, k.stage))
             out.append(replace(c, info={**c.info, "design_time_s": time.perf_counter() - t0}))
         return out
 
@@ -177,7 +190,7 @@ class StudyRunner(Runner):
             rec["design"] = {k: info[k] for k in (
                 "gamma_opt", "gamma", "peak", "order", "full_order", "controller_stable",
                 "spectral_radius", "riccati_residual_lqr", "riccati_residual_kf",
-                "design_time_s", "sb10ad_calls") if k in info}
+                "design_time_s", "sb10ad_calls", "nominal_damping_ns_per_m") if k in info}
             rec["wall_time_s"] = float(res.metadata["wall_time_s"])
             out.append(rec)
         return out

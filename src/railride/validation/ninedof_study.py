@@ -42,6 +42,7 @@ import numpy as np
 
 from ..control import (ActuatorWeight, HinfSettings, HinfWeights, LqgSettings,
                        track_weights_from_inputs)
+from ..control.semi_active_design import check_semi_active_design, semi_active_design_of
 from ..errors import InputError
 from ..results import package_versions
 from ..schemes import LEAD_IN_S, PASSIVE, scheme as scheme_of
@@ -86,6 +87,9 @@ class StudyConfig:
         :class:`railride.control.actuators.SemiActiveLaw`
     carbody : car body of the simplified model, ``"beam"`` (the seed's) or ``"fe"`` (the
         FE-matched model, :func:`railride.ninedof.parameters_from_vehicle`)
+    semi_active_design : how a semi-active scheme gets its controller: ``"clipped-active"``
+        (default here: the seed's rule, which this study reproduces) or ``"about-passive"``
+        (the 3-D validation's default), :mod:`railride.control.semi_active_design`
     jobs : worker processes (1: all in this process)
     """
 
@@ -104,6 +108,7 @@ class StudyConfig:
     measurement_noise: float = 1e-8
     semi_active_lag: str = "coefficient"
     carbody: str = "beam"
+    semi_active_design: str = "clipped-active"
     jobs: int = 1
 
     def __post_init__(self) -> None:
@@ -112,6 +117,7 @@ class StudyConfig:
                              "include the 10 ms reference")
         if self.carbody not in ("beam", "fe"):
             raise InputError(f"car body {self.carbody!r}: expected beam or fe")
+        check_semi_active_design(self.semi_active_design)
         if self.semi_active_lag not in ("coefficient", "force"):
             raise InputError(f"semi-active lag {self.semi_active_lag!r}: expected coefficient "
                              "or force")
@@ -140,7 +146,7 @@ def _cases(vehicle: Vehicle, cfg: StudyConfig, setup: work.StudySetup) -> list[C
              design_tr_s: float, sf_level: int | None) -> Case:
         sch = scheme_of(scheme)
         key = DesignKey(vehicle, sch.stage, controller, sf, design_tr_s, cfg.fs_hz,
-                        setup.design)
+                        setup.design, semi_active_design_of(scheme, cfg.semi_active_design))
         return Case(STUDY_TAG, kind, vehicle, sch, setup, controller=controller, sf=sf,
                     speed_kmh=cfg.speed_kmh, tr_s=tr_s, design=key,
                     options=make_options(sf_level=sf_level))
@@ -201,7 +207,8 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
                       measurement_noise=cfg.measurement_noise)
     setup = work.StudySetup(_fingerprint(irregularity), cfg.speed_kmh, cfg.duration_s,
                             cfg.lead_in_s, cfg.fs_hz, cfg.semi_active_lag,
-                            work.StudyDesign(lqg, cfg.hinf, weights, cfg.carbody))
+                            work.StudyDesign(lqg, cfg.hinf, weights, cfg.carbody,
+                                             cfg.semi_active_design))
     store = CaseStore(out / "cases")
     passive_case = Case(STUDY_TAG, "passive", vehicle, PASSIVE, setup,
                         speed_kmh=cfg.speed_kmh)
