@@ -49,9 +49,9 @@ from .plant import CAR_BODY_ACCELERATIONS, ControlPlant
 
 LQG_SENSORS = ("acc_front", "acc_centre", "acc_rear", "acc_bogie1", "acc_bogie2")
 RICCATI_ATTEMPTS = ((False, "scipy"), (True, "scipy"), (True, "slycot"), (False, "slycot"))
-"""(balanced, python-control ``method``) of the Riccati solutions tried in turn: scipy's
-Schur method on the problem as posed first (the beam design model's designs are those),
-then on the balanced problem, then SLICOT's ``sb02od``; each solution is refined by up to
+"""(balanced, python-control ``method``) of the Riccati solutions tried in turn, all on the
+input-normalised problem (:func:`_solve_care`): scipy's Schur method on the states as posed
+first, then on the balanced states, then SLICOT's ``sg02ad``; each solution is refined by up to
 :data:`NEWTON_STEPS` Newton steps while its residual exceeds the tolerance."""
 NEWTON_STEPS = 2
 RICCATI_RTOL = 1e-8
@@ -122,44 +122,76 @@ def _newton_step(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: 
     return 0.5 * (Xn + Xn.T)
 
 
+def _input_normalisation(R: np.ndarray, what: str) -> np.ndarray:
+    """Lower Cholesky factor ``L`` of the weight ``R = L L'`` (input normalisation
+    ``u = L^-T u_n`` makes the weight of ``u_n`` the identity).
+
+    Raises
+    ------
+    DesignError
+        ``R`` not positive definite.
+    """
+    try:
+        return np.linalg.cholesky(0.5 * (R + R.T))
+    except np.linalg.LinAlgError:
+        raise DesignError(f"{what} Riccati equation: the input weight is not positive "
+                          "definite") from None
+
+
 def _solve_care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
                 what: str) -> tuple[np.ndarray, float]:
     """Gain ``G = R^-1 (B' X + S')`` of the stabilising solution of
     ``A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0``, and its relative residual.
 
-    The FE design model's states span metres to kilonewtons, and the unbalanced problem can
-    be too ill-conditioned for the Schur reordering; the equation is solved in balanced
-    coordinates ``x = diag(t) x_b`` (:func:`_balancing`) where the plain one fails: the
-    attempts of :data:`RICCATI_ATTEMPTS` run in turn (each refined by Newton steps,
+    Two exact changes of variables keep the solvers' arithmetic well scaled; neither
+    changes ``X`` nor the residual of a given ``X``:
+
+    * input normalisation ``B_n = B L^-T``, ``S_n = S L^-T``, ``R_n = I`` with ``R = L L'``
+      (:func:`_input_normalisation`). For the Kalman filter the "inputs" are the
+      measurements and this is their whitening: the car-body accelerometers' noise
+      (1e-8 (m/s^2)^2/Hz) and the bogie accelerometers' (the track's feed-through, about
+      40 (m/s^2)^2/Hz) make ``R`` ill-conditioned (about 4e9), and the Schur methods,
+      which carry ``R`` in their extended pencil, lost the FE-matched secondary filter
+      (``tools/lqg_riccati_diagnostics.py``). Always applied.
+    * state balancing ``x = diag(t) x_b`` (:func:`_balancing`): the FE design model's states
+      span metres to kilonewtons; tried where the unbalanced problem fails.
+
+    The attempts of :data:`RICCATI_ATTEMPTS` run in turn (each refined by Newton steps,
     :func:`_newton_step`) and the first stabilising solution whose residual is below
     :data:`RICCATI_RTOL` is used. The residual is that of the problem as solved (balanced
-    or not); the relative residual is not invariant under the scaling.
+    or not); the relative residual is not invariant under the state scaling.
     """
+    Lr = _input_normalisation(R, what)
+    Bn = np.linalg.solve(Lr, B.T).T              # B L^-T
+    Sn = np.linalg.solve(Lr, S.T).T
+    In = np.eye(R.shape[0])
     best = math.inf
     for balanced, method in RICCATI_ATTEMPTS:
         t = _balancing(A) if balanced else np.ones(A.shape[0])
-        Ab, Bb, Qb, Sb = A * t / t[:, None], B / t[:, None], Q * t * t[:, None], S * t[:, None]
+        Ab, Bb, Qb, Sb = A * t / t[:, None], Bn / t[:, None], Q * t * t[:, None], Sn * t[:, None]
         Qb = 0.5 * (Qb + Qb.T)
         try:
             with warnings.catch_warnings():   # accuracy is judged by the residual below
                 warnings.simplefilter("ignore")
-                X = ct.care(Ab, Bb, Qb, R, S=Sb, method=method)[0]
+                X = ct.care(Ab, Bb, Qb, In, S=Sb, method=method)[0]
         except (ValueError, np.linalg.LinAlgError, ArithmeticError, Warning):
             continue
-        res = riccati_residual(Ab, Bb, Qb, R, Sb, X)
+        res = riccati_residual(Ab, Bb, Qb, In, Sb, X)
         for _ in range(NEWTON_STEPS):
             if res < RICCATI_RTOL:
                 break
-            X = _newton_step(Ab, Bb, Qb, R, Sb, X)
-            res = riccati_residual(Ab, Bb, Qb, R, Sb, X)
+            X = _newton_step(Ab, Bb, Qb, In, Sb, X)
+            res = riccati_residual(Ab, Bb, Qb, In, Sb, X)
         # the gain from X itself (slycot's returned gain was once wrong, docs/pitfalls.md)
-        G = np.linalg.solve(R, Bb.T @ X + Sb.T)
-        stabilising = np.all(np.isfinite(G)) and np.linalg.eigvals(Ab - Bb @ G).real.max() < 0
+        Gn = Bb.T @ X + Sb.T                     # gain of the normalised inputs
+        stabilising = np.all(np.isfinite(Gn)) and np.linalg.eigvals(Ab - Bb @ Gn).real.max() < 0
         if res < RICCATI_RTOL and stabilising:
-            return G / t, res            # u = -G_b x_b = -(G_b / t) x
+            # u = L^-T u_n = -L^-T G_n x_b = -(L^-T G_n / t) x
+            return np.linalg.solve(Lr.T, Gn) / t, res
         best = min(best, res)
+    found = f"best {best:.2e}" if math.isfinite(best) else "every solver failed"
     raise DesignError(f"{what} Riccati equation: no solver reached a residual below "
-                      f"{RICCATI_RTOL:g} (best {best:.2e}); solution rejected")
+                      f"{RICCATI_RTOL:g} ({found}); solution rejected")
 
 
 def _design_model(plant: ControlPlant, lag_in_design: bool):
