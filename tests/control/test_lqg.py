@@ -1,4 +1,5 @@
-"""LQG design (seed Section 3.1): Riccati residuals, stability, full-state recovery, RMS."""
+"""LQG design (seed Section 3.1): sampled synthesis, Riccati residuals, stability,
+full-state recovery, RMS (beam and FE-matched design models)."""
 
 from __future__ import annotations
 
@@ -9,19 +10,62 @@ import pytest
 from railride.control import (ClosedLoopCase, ControlPlant, DesignError, LqgSettings, design_lqg,
                               simulate_closed_loop)
 from railride.control.closed_loop import discrete_response
-from railride.control.lqg import _design_model, riccati_residual
+from railride.control.controller import discretise_zoh
+from railride.control.lqg import _design_model, sampled_cost
+from railride.control.riccati import dare_residual, solve_dare
 from railride.ninedof.run import simulate_passive
 
 from ctl_helpers import FS, LEAD_IN, wk_rms
 
 
-def test_riccati_residual_of_a_known_solution():
-    # scalar CARE 2 a x - x^2 b^2 / r + q = 0 has x = r (a + sqrt(a^2 + b^2 q / r)) / b^2
-    a, b, q, r = -1.0, 2.0, 3.0, 0.5
-    x = r * (a + np.sqrt(a * a + b * b * q / r)) / (b * b)
+def test_dare_residual_and_solution_of_a_known_case():
+    # scalar DARE x = a^2 x - (a b x)^2 / (r + b^2 x) + q:
+    # b^2 x^2 + (r - a^2 r - q b^2) x - q r = 0, positive root
+    a, b, q, r = 1.2, 0.5, 3.0, 0.7
+    p = r - a * a * r - q * b * b
+    x = (-p + np.sqrt(p * p + 4 * b * b * q * r)) / (2 * b * b)
     A, B, Q, R, S = (np.array([[v]]) for v in (a, b, q, r, 0.0))
-    assert riccati_residual(A, B, Q, R, S, np.array([[x]])) < 1e-15
-    assert riccati_residual(A, B, Q, R, S, np.array([[1.1 * x]])) > 1e-3
+    assert dare_residual(A, B, Q, R, S, np.array([[x]])) < 1e-15
+    assert dare_residual(A, B, Q, R, S, np.array([[1.1 * x]])) > 1e-3
+    G, X, res = solve_dare(A, B, Q, R, S, "scalar")
+    assert X[0, 0] == pytest.approx(x, rel=1e-12)
+    assert G[0, 0] == pytest.approx(a * b * x / (r + b * b * x), rel=1e-12)
+    assert abs(a - b * G[0, 0]) < 1.0                      # stabilising
+    # an ill-conditioned input weight (the filter's measurement noise spans 4e9) gives the
+    # same solution: the equation is solved on the normalised inputs
+    B2, R2, S2 = np.array([[b, 1e-3]]), np.diag([r, 1e-9 * r]), np.zeros((1, 2))
+    G2, X2, _ = solve_dare(A, B2, Q, R2, S2, "scaled")
+    assert dare_residual(A, B2, Q, R2, S2, X2) < 1e-12
+
+
+def test_sampled_cost_of_an_integrator_has_the_closed_form():
+    # x' = u held over h, z = x: integral_0^h q (x + t u)^2 + r u^2 dt
+    #   = h [q x^2 + 2 x (q h / 2) u + (r + q h^2 / 3) u^2]
+    q, r, h = 2.0, 0.3, 0.01
+    Q1, N1, R1 = sampled_cost(np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)),
+                              np.zeros((1, 1)), np.array([[q]]), np.array([[r]]), h)
+    assert Q1[0, 0] == pytest.approx(q, rel=1e-12)
+    assert N1[0, 0] == pytest.approx(q * h / 2, rel=1e-12)
+    assert R1[0, 0] == pytest.approx(r + q * h * h / 3, rel=1e-12)
+
+
+def test_sampled_lqr_tends_to_the_continuous_one(plants):
+    # The sampled regulator (cost of Eq. 14 integrated over each held interval) tends to
+    # the continuous cross-term LQR as the interval shrinks, to first order in it (measured
+    # 7.6 % apart at 1 kHz, 0.46 % at 20 kHz).
+    A, _, Bu, Cy, _, Dyu, _ = _design_model(plants["active-secondary"], False)
+    Q, R = 1e4 * np.eye(3), 1e-4 * np.eye(2)
+    Qx = Cy[:3].T @ Q @ Cy[:3]
+    Kc = ct.lqr(A, Bu, 0.5 * (Qx + Qx.T), R + Dyu[:3].T @ Q @ Dyu[:3],
+                Cy[:3].T @ Q @ Dyu[:3], method="scipy")[0]
+    diff = {}
+    for fs in (1000.0, 20000.0):
+        Q1, N1, R1 = sampled_cost(A, Bu, Cy[:3], Dyu[:3], Q, R, 1 / fs)
+        Phi, Gam = discretise_zoh(A, Bu, 1 / fs)
+        Kd = solve_dare(Phi, Gam, Q1, R1, N1, "LQR")[0]
+        diff[fs] = np.linalg.norm(Kd - Kc) / np.linalg.norm(Kc)
+    assert diff[20000.0] < 1e-2
+    assert diff[1000.0] / diff[20000.0] > 10          # first order: 20 expected
 
 
 @pytest.mark.parametrize("scheme", ["active-secondary", "active-primary"])
@@ -38,6 +82,7 @@ def test_lqg_riccati_residuals_and_stability(plants, scheme, sf):
     # keeps it (its four forces drive it)
     pitch = 4 if scheme.endswith("secondary") else 0
     assert c.order == 18 - pitch + plants[scheme].n_devices
+    assert c.info["estimator_form"] == "current" and np.any(c.Dy)  # a[k] acts in sample k
 
 
 def test_lqr_gain_satisfies_the_optimality_condition(plants):
@@ -117,3 +162,28 @@ def test_lqg_on_the_fe_design_model_solves():
     assert c.info["riccati_residual_lqr"] < 1e-10
     assert c.info["riccati_residual_kf"] < 1e-10
     assert c.info["spectral_radius"] < 1.0
+
+
+def test_fe_matched_secondary_lqg_is_designed_and_cuts_wk_rms(vehicle, inputs):
+    """The validation's LQG design of active-secondary on the FE-matched model (bogie pitch
+    kept, process noise fitted to its FRA 5 record) exists: its Kalman filter's Riccati
+    equation solves (it was refused with no solver below 1e-8), the loop is stable on the
+    sampled design model, and at SF = 1 it cuts the Wk RMS against the passive car
+    (measured on this 20 s record: front 0.54, centre 0.42 of passive)."""
+    from railride.control.controller import spectral_radius
+    from railride.validation.scheme_controller import design_scheme_controller
+
+    c = design_scheme_controller(vehicle, "active-secondary", controller="lqg").matrices
+    assert c.info["riccati_residual_kf"] < 1e-8
+    assert c.info["riccati_residual_lqr"] < 1e-8
+    assert "theta_t1" in c.info["estimator_states"]        # bogie pitch kept
+    plant = ControlPlant.from_vehicle(vehicle, "active-secondary", carbody="fe")
+    assert spectral_radius(plant.discretise(c.dt_s), c) < 1.0
+    pas = simulate_passive(vehicle, inputs.displacement, inputs.velocity, FS, LEAD_IN,
+                           carbody="fe")
+    res = simulate_closed_loop([ClosedLoopCase(plant, c)], inputs.displacement,
+                               inputs.velocity, FS, LEAD_IN,
+                               outputs=["acc_front", "acc_centre"])[0]
+    ratio = {p: wk_rms(res, p) / wk_rms(pas, p) for p in ("acc_front", "acc_centre")}
+    assert ratio["acc_centre"] < 0.55
+    assert ratio["acc_front"] < 0.7

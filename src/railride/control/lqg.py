@@ -3,58 +3,68 @@
 Design models: the scheme's plant (bogie pitch cut from the secondary stage only where it
 never reaches an accelerometer, as in the seed's Section 3.1 model;
 :data:`railride.control.plant.BOGIE_PITCH_STATES`).
-The
-regulator is designed, as in the seed (Eq. 10), on the model where the force acts directly
-(``lag_in_regulator=False``); the Kalman filter on the model with the device lags
+The regulator is designed, as in the seed (Eq. 10), on the model where the force acts
+directly (``lag_in_regulator=False``); the Kalman filter on the model with the device lags
 (``lag_in_estimator=True``), so it knows the applied force lags its command. (A regulator
 that includes the lag minimises the LQR cost for white-noise inputs but did much worse
 here on the coloured track input: for active-primary at SF = 1 it spent 3.5x the force RMS
 for a smaller Wk reduction; see the study notes.)
 
-* LQR (Eq. 14-16): cost ``y_t' Q y_t + u' R u`` on the car-body accelerations
-  ``y_t = Cz x + Dz u`` (front, centre, rear), ``Q = SF * q_acc * I3``, ``R = r_force * I``.
-  Accelerations with a feed-through need the cross-term form (docs/pitfalls.md):
-  ``Qx = Cz' Q Cz``, ``N = Cz' Q Dz``, ``R + Dz' Q Dz`` (with the lag in the regulator's
-  state ``Dz = 0`` and ``N = 0``). Solved by ``ct.lqr(..., method='scipy')`` (the default slycot
-  path returned wrong gains on this plant without a warning, docs/pitfalls.md).
+The controller runs at ``fs_hz`` with its commands held (zero-order hold), so both halves
+are synthesised on the exactly sampled design model (ZOH), for the same continuous-time
+criteria as the seed's:
+
+* LQR (Eq. 14-16): cost ``integral(y_t' Q y_t + u' R u) dt`` on the car-body accelerations
+  ``y_t = Cz x + Dz u`` (front, centre, rear), ``Q = SF * q_acc * I3``, ``R = r_force * I``,
+  integrated exactly over each interval with the command held (:func:`sampled_cost`, Van
+  Loan's block exponential). The feed-through ``Dz`` gives the cross term (docs/pitfalls.md;
+  zero with the lag in the regulator's state).
 * Kalman filter (Eq. 17) on 5 accelerometers (3 car body, 2 bogie centres). The track
   inputs (z_w1..4, dz_w1..4) are the process noise, white with intensities
   ``process_noise_z`` [m^2/Hz] and ``process_noise_v`` [(m/s)^2/Hz]; the accelerometers
-  add white noise ``measurement_noise`` [(m/s^2)^2/Hz]. The track reaches the bogie
-  accelerometers directly (``y = Cy x + Hy w + v``), so the filter needs the cross-covariance
-  ``S = G QN Hy'`` and ``R_eff = RN + Hy QN Hy'``: ``ct.care(A', Cy', G QN G', R_eff, S,
-  method='scipy')`` (``ct.lqe`` has no cross term).
-* Discrete controller: the continuous observer-based controller, with inputs
-  (accelerations, applied command), discretised exactly for inputs held over each interval
-  (ZOH). It sees the command actually sent (after the semi-active clipping).
+  add white noise ``measurement_noise`` [(m/s^2)^2/Hz]. Sampled as the plant is (track
+  piecewise linear between its samples, :func:`sampled_estimator_model`), the track
+  samples are a white sequence of covariance ``QN / h`` and the sensor noise ``RN / h``
+  (the intensities over the interval ``h``; their ratio, hence the filter, as in the
+  continuous Eq. 17). The track reaches the bogie accelerometers directly, so process and
+  measurement noise are correlated (``S = G QN Hd'``). (A model whose samples average a
+  white track over the interval instead lets the bogie positions drift between samples,
+  which the track, smooth at 1 kHz, does not: on the FE-matched primary model that filter
+  spent 5-14 times the force RMS for no Wk reduction at the front.)
+* Controller: the current-estimate form (Franklin, Powell & Workman, Digital Control of
+  Dynamic Systems, Section 8.3): the command of sample k uses that sample's
+  accelerations, ``r[k] = -K xhat[k|k]``; the one-step prediction is the controller's
+  state and sees the command actually sent (after the semi-active clipping). With an
+  estimator model where the command reaches a measurement directly
+  (``lag_in_estimator=False``) the prediction form ``r[k] = -K xhat[k|k-1]`` is used.
 
-Both Riccati solutions are checked by their residuals, and the design is refused
-(:class:`railride.control.controller.DesignError`) unless the continuous loop and the
-sampled loop on the full 9-DOF plant are stable.
+No discretisation error is left in the controller: on its sampled design model the loop
+has the observer's poles and those of the regulator gain on the model with the lag
+(separation). The earlier design, the continuous LQG discretised with a ZOH, had observer
+poles up to 750 Hz, above the 500 Hz Nyquist frequency at 1 kHz; on the FE-matched
+secondary model the discretisation moved two lightly damped 28.7 Hz observer poles
+(damping ratio 0.0013) into instability (``tools/lqg_riccati_diagnostics.py``). Both
+Riccati solutions are checked by their residuals (:func:`railride.control.riccati.solve_dare`),
+and the design is refused (:class:`railride.control.controller.DesignError`) unless the
+regulator and the observer poles are inside the unit circle and the sampled loop on the
+full 9-DOF plant is stable.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import asdict, dataclass, replace
 
-import control as ct
 import numpy as np
-from scipy.linalg import matrix_balance, solve_continuous_lyapunov
+from scipy.linalg import expm
 
 from ._threads import blas_threads
+from ..ninedof.simulate import foh_matrices
 from .controller import ControllerMatrices, DesignError, check_stable, discretise_zoh
 from .plant import CAR_BODY_ACCELERATIONS, ControlPlant
+from .riccati import solve_dare
 
 LQG_SENSORS = ("acc_front", "acc_centre", "acc_rear", "acc_bogie1", "acc_bogie2")
-RICCATI_ATTEMPTS = ((False, "scipy"), (True, "scipy"), (True, "slycot"), (False, "slycot"))
-"""(balanced, python-control ``method``) of the Riccati solutions tried in turn, all on the
-input-normalised problem (:func:`_solve_care`): scipy's Schur method on the states as posed
-first, then on the balanced states, then SLICOT's ``sg02ad``; each solution is refined by up to
-:data:`NEWTON_STEPS` Newton steps while its residual exceeds the tolerance."""
-NEWTON_STEPS = 2
-RICCATI_RTOL = 1e-8
 
 
 @dataclass(frozen=True)
@@ -93,105 +103,56 @@ class LqgSettings:
                 raise DesignError(f"LQG setting {name} = {value!r}: expected a positive number")
 
 
-def riccati_residual(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray,
-                     S: np.ndarray, X: np.ndarray) -> float:
-    """Relative residual of ``A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0`` [-]."""
-    XB = X @ B + S
-    quad = XB @ np.linalg.solve(R, XB.T)
-    res = A.T @ X + X @ A - quad + Q
-    scale = (np.linalg.norm(A.T @ X) * 2 + np.linalg.norm(quad) + np.linalg.norm(Q))
-    return float(np.linalg.norm(res) / max(scale, np.finfo(float).tiny))
+def _van_loan(F: np.ndarray, W: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(e^(F h), integral_0^h e^(F's) W e^(F s) ds)`` by Van Loan's block exponential
+    (IEEE Trans. Automatic Control 23(3), 1978); ``W`` is scaled to unit norm inside the
+    exponential (the integral is linear in it)."""
+    n = F.shape[0]
+    c = float(np.abs(W).max()) or 1.0
+    M = np.zeros((2 * n, 2 * n))
+    M[:n, :n], M[:n, n:], M[n:, n:] = -F.T * h, W / c * h, F * h
+    E = expm(M)
+    Phi = E[n:, n:]
+    integral = Phi.T @ E[:n, n:] * c
+    return Phi, 0.5 * (integral + integral.T)
 
 
-def _balancing(A: np.ndarray) -> np.ndarray:
-    """Diagonal state scaling ``t`` (``x = diag(t) x_b``) that balances ``A``'s rows and
-    columns (LAPACK ``gebal`` via scipy, no permutation)."""
-    _, (t, _) = matrix_balance(A, permute=False, separate=True)
-    return np.asarray(t, dtype=float)
+def sampled_cost(A: np.ndarray, B: np.ndarray, Cz: np.ndarray, Dz: np.ndarray,
+                 Q: np.ndarray, R: np.ndarray, h: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Weights ``(Q1, N1, R1)`` of the sampled cost: over one interval of ``h`` [s] with
+    ``u`` held, ``integral (z'Qz + u'Ru) dt = h (x'Q1 x + 2 x'N1 u + u'R1 u)`` for
+    ``x' = Ax + Bu``, ``z = Cz x + Dz u`` (per unit time, so ``h -> 0`` gives the
+    continuous weights ``Cz'Q Cz``, ``Cz'Q Dz``, ``R + Dz'Q Dz``)."""
+    n, m = B.shape
+    F = np.zeros((n + m, n + m))
+    F[:n, :n], F[:n, n:] = A, B
+    Czd = np.hstack([Cz, Dz])
+    _, W = _van_loan(F, Czd.T @ Q @ Czd, h)
+    W = W / h
+    R1 = W[n:, n:] + R
+    return W[:n, :n], W[:n, n:], 0.5 * (R1 + R1.T)
 
 
-def _newton_step(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
-                 X: np.ndarray) -> np.ndarray:
-    """One Newton (Kleinman) refinement of a CARE solution: with ``K = R^-1 (B'X + S')``
-    and ``A_k = A - B K``, solve ``A_k' X+ + X+ A_k = -(Q + K'RK - S K - K'S')``
-    (Kleinman, IEEE Trans. Automatic Control 13(1), 1968, with the cross term)."""
-    K = np.linalg.solve(R, B.T @ X + S.T)
-    Ak = A - B @ K
-    rhs = Q + K.T @ R @ K - S @ K - K.T @ S.T
-    Xn = solve_continuous_lyapunov(Ak.T, -rhs)
-    return 0.5 * (Xn + Xn.T)
+def sampled_estimator_model(A: np.ndarray, Bw: np.ndarray, Bu: np.ndarray, Cy: np.ndarray,
+                            Hy: np.ndarray, h: float
+                            ) -> tuple[np.ndarray, ...]:
+    """The estimator's model sampled as the plant is (track inputs piecewise linear between
+    samples, commands held; :meth:`railride.control.plant.ControlPlant.discretise`),
+    in the state ``xt[k] = x[k] - Bw1 w[k]`` that makes the track samples ``w[k]`` enter
+    both equations at the same index::
 
+        xt[k+1] = Phi xt[k] + G w[k] + Gam u[k],   a[k] = Cy xt[k] + Hd w[k] (+ noise)
 
-def _input_normalisation(R: np.ndarray, what: str) -> np.ndarray:
-    """Lower Cholesky factor ``L`` of the weight ``R = L L'`` (input normalisation
-    ``u = L^-T u_n`` makes the weight of ``u_n`` the identity).
-
-    Raises
-    ------
-    DesignError
-        ``R`` not positive definite.
+    Returns
+    -------
+    Phi, G, Gam, Bw1, Hd
+        with ``G = Phi Bw1 + Bw0`` and ``Hd = Cy Bw1 + Hy`` (``x[k] = xt[k] + Bw1 w[k]``).
     """
-    try:
-        return np.linalg.cholesky(0.5 * (R + R.T))
-    except np.linalg.LinAlgError:
-        raise DesignError(f"{what} Riccati equation: the input weight is not positive "
-                          "definite") from None
-
-
-def _solve_care(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, S: np.ndarray,
-                what: str) -> tuple[np.ndarray, float]:
-    """Gain ``G = R^-1 (B' X + S')`` of the stabilising solution of
-    ``A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0``, and its relative residual.
-
-    Two exact changes of variables keep the solvers' arithmetic well scaled; neither
-    changes ``X`` nor the residual of a given ``X``:
-
-    * input normalisation ``B_n = B L^-T``, ``S_n = S L^-T``, ``R_n = I`` with ``R = L L'``
-      (:func:`_input_normalisation`). For the Kalman filter the "inputs" are the
-      measurements and this is their whitening: the car-body accelerometers' noise
-      (1e-8 (m/s^2)^2/Hz) and the bogie accelerometers' (the track's feed-through, about
-      40 (m/s^2)^2/Hz) make ``R`` ill-conditioned (about 4e9), and the Schur methods,
-      which carry ``R`` in their extended pencil, lost the FE-matched secondary filter
-      (``tools/lqg_riccati_diagnostics.py``). Always applied.
-    * state balancing ``x = diag(t) x_b`` (:func:`_balancing`): the FE design model's states
-      span metres to kilonewtons; tried where the unbalanced problem fails.
-
-    The attempts of :data:`RICCATI_ATTEMPTS` run in turn (each refined by Newton steps,
-    :func:`_newton_step`) and the first stabilising solution whose residual is below
-    :data:`RICCATI_RTOL` is used. The residual is that of the problem as solved (balanced
-    or not); the relative residual is not invariant under the state scaling.
-    """
-    Lr = _input_normalisation(R, what)
-    Bn = np.linalg.solve(Lr, B.T).T              # B L^-T
-    Sn = np.linalg.solve(Lr, S.T).T
-    In = np.eye(R.shape[0])
-    best = math.inf
-    for balanced, method in RICCATI_ATTEMPTS:
-        t = _balancing(A) if balanced else np.ones(A.shape[0])
-        Ab, Bb, Qb, Sb = A * t / t[:, None], Bn / t[:, None], Q * t * t[:, None], Sn * t[:, None]
-        Qb = 0.5 * (Qb + Qb.T)
-        try:
-            with warnings.catch_warnings():   # accuracy is judged by the residual below
-                warnings.simplefilter("ignore")
-                X = ct.care(Ab, Bb, Qb, In, S=Sb, method=method)[0]
-        except (ValueError, np.linalg.LinAlgError, ArithmeticError, Warning):
-            continue
-        res = riccati_residual(Ab, Bb, Qb, In, Sb, X)
-        for _ in range(NEWTON_STEPS):
-            if res < RICCATI_RTOL:
-                break
-            X = _newton_step(Ab, Bb, Qb, In, Sb, X)
-            res = riccati_residual(Ab, Bb, Qb, In, Sb, X)
-        # the gain from X itself (slycot's returned gain was once wrong, docs/pitfalls.md)
-        Gn = Bb.T @ X + Sb.T                     # gain of the normalised inputs
-        stabilising = np.all(np.isfinite(Gn)) and np.linalg.eigvals(Ab - Bb @ Gn).real.max() < 0
-        if res < RICCATI_RTOL and stabilising:
-            # u = L^-T u_n = -L^-T G_n x_b = -(L^-T G_n / t) x
-            return np.linalg.solve(Lr.T, Gn) / t, res
-        best = min(best, res)
-    found = f"best {best:.2e}" if math.isfinite(best) else "every solver failed"
-    raise DesignError(f"{what} Riccati equation: no solver reached a residual below "
-                      f"{RICCATI_RTOL:g} ({found}); solution rejected")
+    nw = Bw.shape[1]
+    Phi, B0, B1 = foh_matrices(A, np.hstack([Bw, Bu]), h)
+    Bw0, Bw1, Gam = B0[:, :nw], B1[:, :nw], B0[:, nw:] + B1[:, nw:]
+    return Phi, Phi @ Bw1 + Bw0, Gam, Bw1, Cy @ Bw1 + Hy
 
 
 def _design_model(plant: ControlPlant, lag_in_design: bool):
@@ -231,7 +192,7 @@ def design_lqg(plant: ControlPlant, sf: float, fs_hz: float,
     Raises
     ------
     DesignError
-        Bad SF, a Riccati solution with a large residual, or an unstable loop.
+        Bad SF or rate, a Riccati solution with a large residual, or an unstable loop.
     """
     with blas_threads(1):
         return _design_lqg(plant, sf, fs_hz, settings)
@@ -241,69 +202,55 @@ def _design_lqg(plant: ControlPlant, sf: float, fs_hz: float,
                 settings: LqgSettings) -> ControllerMatrices:
     if not (math.isfinite(sf) and sf > 0):
         raise DesignError(f"LQG scaling factor SF = {sf!r}: expected a positive number")
+    if not (math.isfinite(fs_hz) and fs_hz > 0):
+        raise DesignError(f"LQG controller rate fs = {fs_hz!r} Hz: expected a positive number")
     if settings.lag_in_regulator and not settings.lag_in_estimator:
         raise DesignError("LQG settings: a regulator with the lag needs an estimator with it")
-    nd = plant.n_devices
-    # Regulator
+    nd, h = plant.n_devices, 1.0 / fs_hz
+    what = f"LQG design for {plant.scheme} at SF = {sf:g}"
+    # Regulator on the sampled model, for the continuous cost of Eq. 14.
     A, Bw, Bu, Cy, Hy, Dyu, states_r = _design_model(plant, settings.lag_in_regulator)
     iz = [LQG_SENSORS.index(s) for s in CAR_BODY_ACCELERATIONS]
-    Cz, Dz = Cy[iz], Dyu[iz]
     Q = sf * settings.q_acc * np.eye(3)
     R = settings.r_force * np.eye(nd)
-    Qx = Cz.T @ Q @ Cz
-    Qx = 0.5 * (Qx + Qx.T)
-    N = Cz.T @ Q @ Dz
-    Rx = R + Dz.T @ Q @ Dz
-    Rx = 0.5 * (Rx + Rx.T)
-    Kr, res_lqr = _solve_care(A, Bu, Qx, Rx, N, f"LQG design for {plant.scheme} at SF = "
-                              f"{sf:g}: LQR")
-    eig_reg = np.linalg.eigvals(A - Bu @ Kr)
+    Q1, N1, R1 = sampled_cost(A, Bu, Cy[iz], Dyu[iz], Q, R, h)
+    Phi_r, Gam_r = discretise_zoh(A, Bu, h)
+    Kr, _, res_lqr = solve_dare(Phi_r, Gam_r, Q1, R1, N1, f"{what}: LQR")
+    eig_reg = np.linalg.eigvals(Phi_r - Gam_r @ Kr)
     # Estimator model; the regulator gain acts on its states (zero on the lag states when
     # the regulator ignores the lag).
     A, Bw, Bu, Cy, Hy, Dyu, states = _design_model(plant, settings.lag_in_estimator)
     K = np.zeros((nd, len(states)))
     K[:, [states.index(n) for n in states_r]] = Kr
-    # Kalman filter: dual Riccati equation with the process/measurement cross-covariance.
-    QN = np.diag([settings.process_noise_z] * 4 + [settings.process_noise_v] * 4)
-    RN = settings.measurement_noise * np.eye(len(LQG_SENSORS))
-    W = Bw @ QN @ Bw.T
-    Reff = RN + Hy @ QN @ Hy.T
-    S = Bw @ QN @ Hy.T
-    Lt, res_kf = _solve_care(A.T, Cy.T, 0.5 * (W + W.T), 0.5 * (Reff + Reff.T), S,
-                             f"LQG design for {plant.scheme} at SF = {sf:g}: Kalman filter")
-    what = f"LQG design for {plant.scheme} at SF = {sf:g}"
-    L = Lt.T
-    Ao = A - L @ Cy
+    # Kalman filter of the sampled model (track samples as white noise, commands held).
+    QN = np.diag([settings.process_noise_z] * 4 + [settings.process_noise_v] * 4) / h
+    RN = settings.measurement_noise * np.eye(len(LQG_SENSORS)) / h
+    Phi, G, Gam, Bw1, Hd = sampled_estimator_model(A, Bw, Bu, Cy, Hy, h)
+    Qd, Sd, Rd = G @ QN @ G.T, G @ QN @ Hd.T, Hd @ QN @ Hd.T + RN
+    Lt, P, res_kf = solve_dare(Phi.T, Cy.T, 0.5 * (Qd + Qd.T), 0.5 * (Rd + Rd.T), Sd,
+                               f"{what}: Kalman filter")
+    Lp = Lt.T                                # (Phi P C' + Sd)(C P C' + Rd)^-1
+    Ao = Phi - Lp @ Cy
     eig_obs = np.linalg.eigvals(Ao)
-    if eig_reg.real.max() >= 0 or eig_obs.real.max() >= 0:
-        raise DesignError(f"{what}: regulator or observer poles not in the left half plane")
-    # Continuous controller: inputs [a (5), u_applied (nd)], output r = -K xhat.
-    Bc = np.hstack([L, Bu - L @ Dyu])
-    Phi, Gam = discretise_zoh(Ao, Bc, 1.0 / fs_hz)
+    if np.abs(eig_reg).max() >= 1.0 or np.abs(eig_obs).max() >= 1.0:
+        raise DesignError(f"{what}: regulator or observer poles not inside the unit circle")
+    current = not np.any(Dyu)
+    if current:        # r[k] = -K xhat[k|k], xhat[k|k] = xp + M (a[k] - Cy xp)
+        M = (P @ Cy.T + Bw1 @ QN @ Hd.T) @ np.linalg.inv(Cy @ P @ Cy.T + Rd)
+        Ck, Dk, Buk = -K @ (np.eye(len(states)) - M @ Cy), -K @ M, Gam
+    else:              # r[k] = -K xp (the command reaches a measurement directly)
+        Ck, Dk, Buk = -K, np.zeros((nd, len(LQG_SENSORS))), Gam - Lp @ Dyu
     info = {
         "type": "lqg", "sf": float(sf), "settings": asdict(settings),
+        "synthesis": "discrete (ZOH-sampled design model)",
+        "estimator_form": "current" if current else "prediction",
         "estimator_states": list(states), "regulator_states": list(states_r),
         "riccati_residual_lqr": res_lqr, "riccati_residual_kf": res_kf,
-        "regulator_slowest_damping_s": float(-eig_reg.real.max()),
-        "observer_fastest_hz": float(np.abs(eig_obs).max() / (2 * math.pi)),
+        "regulator_slowest_damping_s": float(-np.log(np.abs(eig_reg).max()) / h),
+        "observer_fastest_hz": float(np.abs(np.log(np.maximum(np.abs(eig_obs), 1e-300))
+                                            + 1j * np.angle(eig_obs)).max() / (2 * math.pi * h)),
     }
-    trial = ControllerMatrices(Phi, Gam[:, :5], Gam[:, 5:], -K, np.zeros((nd, 5)),
-                               1.0 / fs_hz, LQG_SENSORS, plant.devices, plant.semi_active, {})
-    # Continuous loop on the full plant (clipping bypassed), then the sampled loop.
-    _check_continuous(plant, Ao, Bc, -K, what)
-    info["spectral_radius"] = check_stable(plant.discretise(1.0 / fs_hz), trial, what)
+    trial = ControllerMatrices(Ao, Lp, Buk, Ck, Dk, h, LQG_SENSORS, plant.devices,
+                               plant.semi_active, {})
+    info["spectral_radius"] = check_stable(plant.discretise(h), trial, what)
     return replace(trial, info=info)          # the record complete before it is frozen
-
-
-def _check_continuous(plant: ControlPlant, Ak: np.ndarray, Bk: np.ndarray, Ck: np.ndarray,
-                      what: str) -> None:
-    s = plant.system
-    nw = 8
-    rows = s.output_index(list(LQG_SENSORS))
-    Ca = s.C[rows]
-    Bu = s.B[:, nw:]
-    # controller state equation with u_applied = r = Ck xk
-    Akk = Ak + Bk[:, 5:] @ Ck
-    Acl = np.block([[s.A, Bu @ Ck], [Bk[:, :5] @ Ca, Akk]])
-    if np.linalg.eigvals(Acl).real.max() >= 0:
-        raise DesignError(f"{what}: continuous closed loop on the 9-DOF plant is unstable")
