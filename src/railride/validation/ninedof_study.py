@@ -52,7 +52,7 @@ from ._study_report import summary_json  # noqa: F401 (the --json summary, impor
 from .engine import Case, CaseStore, DesignKey, make_options
 from .runner import run_cases
 
-STUDY_TAG = "railride-ninedof-study-v2"
+STUDY_TAG = "railride-ninedof-study-v3"
 #: Quadrant order of the seed's Figs. 10-11: top left, top right, bottom left, bottom right.
 SCHEMES = ("semi-active-secondary", "active-secondary", "semi-active-primary",
            "active-primary")
