@@ -1,15 +1,16 @@
-"""Benchmark: LQG at SF = 1 on the FE-matched simplified model, against the passive car.
+"""Benchmark: LQG at SF = 1 on the simplified model, against the passive car.
 
 For ``active-secondary`` and ``active-primary``, designs the LQG controller exactly as the
 3-D validation does (:func:`railride.validation.scheme_controller.design_scheme_controller`,
-design model ``fe``: process noise from the FRA 5 record, seed 1, 120 km/h, 1 kHz), runs
-it in closed loop on the FE-matched 9-DOF plant over an FRA 5 record at 120 km/h
+design model ``--carbody``, default ``fe``: process noise from the FRA 5 record, seed 1,
+120 km/h, 1 kHz), runs it in closed loop on the same 9-DOF plant (FE-matched or the seed's
+beam) over an FRA 5 record at 120 km/h
 (``--seed``, ``--duration-s`` after a 3 s lead-in) and prints JSON: the Wk-weighted RMS
 acceleration at the car-body front and centre, passive and controlled [m/s^2], their
 ratio, the RMS device force [N], the design's Riccati residuals and the sampled loop's
 spectral radius. A refused design is recorded with its reason.
 
-Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100]``
+Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100] [--carbody fe]``
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ def main() -> None:
     ap.add_argument("--sf", type=float, default=1.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--duration-s", type=float, default=100.0)
+    ap.add_argument("--carbody", choices=("fe", "beam"), default="fe")
     args = ap.parse_args()
     vehicle = load_vehicle()
     v = SPEED_KMH / 3.6
@@ -50,19 +52,20 @@ def main() -> None:
     irr = Irregularity.from_spectrum("fra5", length_m=v * t[-1] + 40.0, seed_or_rng=args.seed)
     wi = wheel_inputs(irr, v, t, vehicle.axle_x)
     passive = simulate_passive(vehicle, wi.displacement, wi.velocity, FS, LEAD_IN_S,
-                               carbody="fe")
+                               carbody=args.carbody)
     out: dict = {"sf": args.sf, "track": {"psd": "fra5", "seed": args.seed,
                                           "duration_s": args.duration_s},
-                 "speed_kmh": SPEED_KMH, "model": "9-DOF, FE-matched car body",
+                 "speed_kmh": SPEED_KMH, "model": f"9-DOF, car body {args.carbody}",
                  "passive": {p: _wk_rms(passive, p) for p in POSITIONS}}
     for scheme in ("active-secondary", "active-primary"):
         try:
-            sc = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf)
+            sc = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf,
+                                          design_model=args.carbody)
         except (InputError, DesignError) as exc:
             out[scheme] = {"refused": str(exc)}
             continue
         ctrl = sc.matrices
-        plant = ControlPlant.from_vehicle(vehicle, scheme, carbody="fe")
+        plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=args.carbody)
         res = simulate_closed_loop([ClosedLoopCase(plant, ctrl)], wi.displacement,
                                    wi.velocity, FS, LEAD_IN_S,
                                    outputs=list(POSITIONS) + list(plant.force_names))[0]

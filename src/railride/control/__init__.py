@@ -4,6 +4,7 @@
 * :mod:`.plant` - the 9-DOF plant of a scheme with its device lags, exact sampling;
 * :mod:`.controller` - the discrete :class:`Controller` (9-DOF loop and Exudyn callbacks);
 * :mod:`.lqg`, :mod:`.hinf`, :mod:`.weights` - the two designs of the seed's Section 3;
+* :mod:`.riccati` - the checked Riccati solutions of the sampled LQG;
 * :mod:`.closed_loop` - batched closed-loop time simulation.
 
 Inside railride, python-control is imported as ``import control as ct``; this package is

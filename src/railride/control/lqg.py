@@ -29,10 +29,10 @@ criteria as the seed's:
   continuous Eq. 17). The track reaches the bogie accelerometers directly, so process and
   measurement noise are correlated (``S = G QN Hd'``). (A model whose samples average a
   white track over the interval instead lets the bogie positions drift between samples,
-  which the track, smooth at 1 kHz, does not: on the FE-matched primary model that filter
-  spent 5-14 times the force RMS for no Wk reduction at the front.)
-* Controller: the current-estimate form (Franklin, Powell & Workman, Digital Control of
-  Dynamic Systems, Section 8.3): the command of sample k uses that sample's
+  which the track, smooth at 1 kHz, does not; on the FE-matched models that filter spent
+  far more force for a smaller Wk reduction.)
+* Controller: the current estimator (Franklin, Powell & Workman, Digital Control of
+  Dynamic Systems): the command of sample k uses that sample's
   accelerations, ``r[k] = -K xhat[k|k]``; the one-step prediction is the controller's
   state and sees the command actually sent (after the semi-active clipping). With an
   estimator model where the command reaches a measurement directly
