@@ -144,6 +144,16 @@ def test_small_measurement_noise_recovers_full_state_feedback(plants, inputs):
         assert est == pytest.approx(full, rel=0.05), name
 
 
+def test_estimator_without_the_lag_uses_the_prediction_form(plants):
+    # The command then reaches the accelerations directly: the current estimate would need
+    # the command it computes, so the command uses the one-step prediction (Dy = 0).
+    c = design_lqg(plants["active-secondary"], 1.0, FS, LqgSettings(lag_in_estimator=False))
+    assert c.info["estimator_form"] == "prediction"
+    assert not np.any(c.Dy)
+    assert c.info["spectral_radius"] < 1.0
+    assert c.order == 14                                    # no lag states
+
+
 def test_bad_settings_are_refused(plants):
     with pytest.raises(DesignError, match="SF"):
         design_lqg(plants["active-secondary"], 0.0, FS)

@@ -242,7 +242,7 @@ def _design_lqg(plant: ControlPlant, sf: float, fs_hz: float,
         Ck, Dk, Buk = -K, np.zeros((nd, len(LQG_SENSORS))), Gam - Lp @ Dyu
     info = {
         "type": "lqg", "sf": float(sf), "settings": asdict(settings),
-        "synthesis": "discrete (ZOH-sampled design model)",
+        "synthesis": "sampled design model (track first-order hold, commands held)",
         "estimator_form": "current" if current else "prediction",
         "estimator_states": list(states), "regulator_states": list(states_r),
         "riccati_residual_lqr": res_lqr, "riccati_residual_kf": res_kf,
