@@ -7,21 +7,28 @@ design model ``--carbody``, default ``fe``: process noise from the FRA 5 record,
 beam) over an FRA 5 record at 120 km/h
 (``--seed``, ``--duration-s`` after a 3 s lead-in) and prints JSON: the Wk-weighted RMS
 acceleration at the car-body front and centre, passive and controlled [m/s^2], their
-ratio, the RMS device force [N], the design's Riccati residuals and the sampled loop's
-spectral radius. A refused design is recorded with its reason.
+ratio, the RMS device force [N], the design's Riccati residuals, the sampled loop's
+spectral radius and the balanced disk margin at the device commands on the design model
+(:func:`railride.control.stability.disk_margin`). ``--measurement-noise`` redesigns with
+that accelerometer noise intensity [(m/s^2)^2/Hz] instead of the default (the rest of the
+validation's settings kept). A refused design is recorded with its reason.
 
-Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100] [--carbody fe]``
+Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100] [--carbody fe]
+[--measurement-noise X]``
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 
 import numpy as np
 
 from railride.comfort.weighting import apply_weighting
-from railride.control import ClosedLoopCase, ControlPlant, simulate_closed_loop
+from railride.control import (ClosedLoopCase, ControlPlant, LqgSettings, design_lqg,
+                              simulate_closed_loop)
+from railride.control.stability import disk_margin
 from railride.errors import DesignError, InputError
 from railride.ninedof.run import simulate_passive
 from railride.track import Irregularity, wheel_inputs
@@ -45,6 +52,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--duration-s", type=float, default=100.0)
     ap.add_argument("--carbody", choices=("fe", "beam"), default="fe")
+    ap.add_argument("--measurement-noise", type=float, default=None)
     args = ap.parse_args()
     vehicle = load_vehicle()
     v = SPEED_KMH / 3.6
@@ -58,14 +66,20 @@ def main() -> None:
                  "speed_kmh": SPEED_KMH, "model": f"9-DOF, car body {args.carbody}",
                  "passive": {p: _wk_rms(passive, p) for p in POSITIONS}}
     for scheme in ("active-secondary", "active-primary"):
+        plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=args.carbody)
         try:
-            sc = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf,
-                                          design_model=args.carbody)
+            if args.measurement_noise is None:
+                ctrl = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf,
+                                                design_model=args.carbody).matrices
+            else:      # the validation's noise fit (from its active-primary design record)
+                ref = design_scheme_controller(vehicle, "active-primary", controller="lqg",
+                                               sf=args.sf, design_model=args.carbody).matrices
+                settings = dataclasses.replace(LqgSettings(**ref.info["settings"]),
+                                               measurement_noise=args.measurement_noise)
+                ctrl = design_lqg(plant, args.sf, FS, settings)
         except (InputError, DesignError) as exc:
             out[scheme] = {"refused": str(exc)}
             continue
-        ctrl = sc.matrices
-        plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=args.carbody)
         res = simulate_closed_loop([ClosedLoopCase(plant, ctrl)], wi.displacement,
                                    wi.velocity, FS, LEAD_IN_S,
                                    outputs=list(POSITIONS) + list(plant.force_names))[0]
@@ -76,6 +90,8 @@ def main() -> None:
                               for f in plant.force_names}
         rec.update({k: ctrl.info[k] for k in ("riccati_residual_lqr", "riccati_residual_kf",
                                               "spectral_radius")})
+        rec["measurement_noise"] = ctrl.info["settings"]["measurement_noise"]
+        rec["disk_margin"] = disk_margin(plant.discretise(ctrl.dt_s), ctrl).to_dict()
         out[scheme] = rec
     print(json.dumps(out, indent=1))
 
