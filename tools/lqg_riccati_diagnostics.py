@@ -17,8 +17,9 @@ JSON with
   ``[A - lambda I, G QN^1/2]`` (track noise), rows/columns scaled to unit norm;
 * the continuous observer's fastest and least damped poles, the spectral radius of the
   sampled loop of that continuous LQG discretised with a ZOH (the earlier controller), with
-  the frequency of its largest eigenvalue, and the spectral radius of the sampled synthesis
-  (:func:`railride.control.design_lqg`, or its refusal).
+  the frequency of its largest eigenvalue, and the spectral radius and least damped
+  observer poles of the sampled synthesis (:func:`railride.control.design_lqg`, or its
+  refusal).
 
 Run: ``python tools/lqg_riccati_diagnostics.py [--sf 1]``
 """
@@ -168,6 +169,11 @@ def _case(vehicle, scheme, carbody, settings, sf):
         rec["sampled_synthesis_spectral_radius"] = c.info["spectral_radius"]
         rec["sampled_synthesis_residuals"] = [c.info["riccati_residual_lqr"],
                                               c.info["riccati_residual_kf"]]
+        zs = np.log(np.linalg.eigvals(c.A).astype(complex)) * FS   # observer poles [1/s]
+        zz = -zs.real / np.abs(zs)
+        rec["sampled_synthesis_observer_least_damped"] = [
+            {"f_hz": float(abs(zs[i]) / (2 * math.pi)), "zeta": float(zz[i])}
+            for i in [i for i in np.argsort(zz) if zs[i].imag > 0][:2]]
     except DesignError as exc:
         rec["sampled_synthesis_refused"] = str(exc)
     return rec
