@@ -5,7 +5,8 @@ seed's Fig. 15).
 
 Slow (two FE-matched H-infinity designs and five flexible 3-D runs of 8 s, a few minutes):
 ``python -m pytest -m slow``. The controllers are designed exactly as ``railride validate``
-designs them (FE-matched design model, the Table 2 force-weight level, SF 1).
+designs them (FE-matched design model, the Table 2 force-weight level, SF 1, semi-active
+schemes designed about the passive dampers they replace).
 """
 
 from __future__ import annotations
@@ -54,6 +55,13 @@ def test_every_scheme_cuts_the_centre_vibration(wk, scheme):
 def test_full_active_beats_semi_active_on_each_stage(wk):
     assert wk["active-primary"]["centre"] < wk["semi-active-primary"]["centre"]
     assert wk["active-secondary"]["front"] < wk["semi-active-secondary"]["front"]
+
+
+def test_semi_active_secondary_designed_about_the_passive_damper_helps(wk):
+    """The validation's semi-active rule (``about-passive``): a quarter off at the centre
+    and better than passive at the front too (the seed's rule gave +19 % / -1 %)."""
+    assert wk["semi-active-secondary"]["centre"] < 0.75 * wk["passive"]["centre"]
+    assert wk["semi-active-secondary"]["front"] < wk["passive"]["front"]
 
 
 def test_full_active_secondary_is_best_at_both_points(wk):
