@@ -11,7 +11,8 @@ import pytest
 from railride.control import (ClosedLoopCase, ControlPlant, Controller, ControllerMatrices,
                               iter_closed_loop)
 from railride.control.semi_active_design import (about_nominal_damper, nominal_damping,
-                                                 nominal_design_vehicle, semi_active_design_of)
+                                                 nominal_design_vehicle, semi_active_design_of,
+                                                 without_nominal_damper)
 from railride.errors import InputError
 from railride.ninedof.run import simulate_passive
 
@@ -108,3 +109,16 @@ def test_zero_correction_is_the_passive_vehicle(vehicle, inputs, stage):
         plant.devices, plant.semi_active))], inputs.displacement, inputs.velocity, FS,
         LEAD_IN, outputs=list(ACC)))
     assert abs(wk_rms(res_min, "acc_front") / wk_rms(passive, "acc_front") - 1) > 0.05
+
+
+def test_nominal_damper_comes_off_again():
+    rng = np.random.default_rng(5)
+    K = ControllerMatrices(rng.normal(size=(3, 3)), rng.normal(size=(3, 3)),
+                           rng.normal(size=(3, 2)), rng.normal(size=(2, 3)),
+                           rng.normal(size=(2, 3)), 1e-3, ACC, ("s1", "s2"),
+                           info={"gamma": 0.2})
+    back = without_nominal_damper(about_nominal_damper(K, 4e4))
+    for name in ("A", "By", "Bu", "C", "Dy"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(K, name))
+    assert back.sensor_names == K.sensor_names and back.info == K.info
+    assert without_nominal_damper(K) is K

@@ -102,3 +102,19 @@ def test_sampled_plant_keeps_the_passive_poles(vehicle):
     lam_d = np.linalg.eigvals(d.Ad)
     for s in lam_c[::7]:
         assert np.min(np.abs(lam_d - np.exp(s * 1e-3))) < 1e-8
+
+
+@pytest.mark.parametrize("stage", ["secondary", "primary"])
+def test_parallel_damper_is_the_damped_vehicle(vehicle, stage):
+    """A nominal damper in parallel with each device: the plant's vehicle poles are those
+    of the vehicle with its devices as dampers of that coefficient (plus the lag poles)."""
+    fm = _controlled(vehicle, stage)
+    lin = linear_vehicle(fm)
+    c = 40e3
+    plant = linear_plant(fm, stage, None, lin, parallel_damping=c)
+    n2 = 2 * lin.n
+    lam = np.sort_complex(np.linalg.eigvals(plant.A[:n2, :n2]))
+    lam_ref = np.sort_complex(np.linalg.eigvals(damped_vehicle(fm, stage, c, lin)))
+    moving = np.abs(lam_ref) > 2 * np.pi * 0.1
+    np.testing.assert_allclose(lam[moving], lam_ref[moving], rtol=1e-9)
+    assert not np.allclose(plant.A, linear_plant(fm, stage, None, lin).A)

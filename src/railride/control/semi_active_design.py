@@ -112,6 +112,25 @@ def about_nominal_damper(ctrl: ControllerMatrices, c0_ns_per_m: float) -> Contro
         info={**ctrl.info, "nominal_damping_ns_per_m": c0})
 
 
+def nominal_damper_of(ctrl: ControllerMatrices) -> float:
+    """The nominal coefficient [N s/m] a controller adds (0 for any other controller)."""
+    return float(ctrl.info.get("nominal_damping_ns_per_m", 0.0))
+
+
+def without_nominal_damper(ctrl: ControllerMatrices) -> ControllerMatrices:
+    """The design ``K`` back from :func:`about_nominal_damper`: the controller of the plant
+    that contains the nominal damper (no device-velocity inputs); ``ctrl`` itself if it
+    adds none."""
+    c0 = nominal_damper_of(ctrl)
+    if not c0:
+        return ctrl
+    nd = len(ctrl.devices)
+    info = {k: v for k, v in ctrl.info.items() if k != "nominal_damping_ns_per_m"}
+    return dataclasses.replace(ctrl, sensor_names=ctrl.sensor_names[:-nd],
+                               By=ctrl.By[:, :-nd], Dy=ctrl.Dy[:, :-nd],
+                               info=info)
+
+
 def semi_active_design_of(scheme: str, rule: str) -> str:
     """What a scheme's design is made for: ``"active"`` (the stage's full-active design)
     or ``"semi-active"`` (its own design under the ``"about-passive"`` rule)."""

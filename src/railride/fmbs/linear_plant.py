@@ -189,7 +189,8 @@ def plant_parts(fm: FmbsVehicle, stage: str, lin: LinearVehicle) -> PlantParts:
 
 
 def linear_plant(fm: FmbsVehicle, stage: str, lag: FirstOrderLag | None,
-                 lin: LinearVehicle | None = None) -> LinearSystem:
+                 lin: LinearVehicle | None = None,
+                 parallel_damping: float = 0.0) -> LinearSystem:
     """Continuous plant ``cmd_<d> -> acc_*, vrel_<d>, force_<d>`` of one stage's devices.
 
     Parameters
@@ -202,6 +203,10 @@ def linear_plant(fm: FmbsVehicle, stage: str, lag: FirstOrderLag | None,
         Device lag between command and force, or ``None`` (force = command).
     lin
         Linearisation of ``fm`` if already computed.
+    parallel_damping
+        A damper of this coefficient [N s/m] per device in parallel with each device, as
+        :func:`damped_vehicle` applies it (the nominal damper of a semi-active design made
+        about it, :mod:`railride.control.semi_active_design`); 0: none.
 
     Returns
     -------
@@ -216,16 +221,21 @@ def linear_plant(fm: FmbsVehicle, stage: str, lag: FirstOrderLag | None,
     c_acc, c_vrel, b_force = parts.c_acc, parts.c_vrel, parts.b_force
     nd, n = len(devices), lin.n
     minv = np.linalg.inv(lin.M)
+    damping = lin.D
+    if parallel_damping:
+        ext = _extension_rates(fm, lin, _pairs(stage))
+        damping = lin.D + SPLIT * float(parallel_damping) * sum(np.outer(j, j)
+                                                                for j in ext.values())
     if lag is None:
         la, lb = -1e6 * np.eye(nd), 1e6 * np.eye(nd)   # a 1 us lag: force = command
     else:
         la, lb, _, _ = lag.continuous(nd)
     z = np.zeros
     A = np.block([[z((n, n)), np.eye(n), z((n, nd))],
-                  [-minv @ lin.K, -minv @ lin.D, minv @ b_force],
+                  [-minv @ lin.K, -minv @ damping, minv @ b_force],
                   [z((nd, 2 * n)), la]])
     B = np.vstack([z((2 * n, nd)), lb])
-    acc_rows = c_acc @ np.hstack([-minv @ lin.K, -minv @ lin.D, minv @ b_force])
+    acc_rows = c_acc @ np.hstack([-minv @ lin.K, -minv @ damping, minv @ b_force])
     C = np.vstack([acc_rows, np.hstack([z((nd, n)), c_vrel, z((nd, nd))]),
                    np.hstack([z((nd, 2 * n)), np.eye(nd)])])
     D = z((C.shape[0], nd))
