@@ -352,3 +352,30 @@ def test_truncated_controller_unstable_when_sampled_falls_back_to_full_order(mon
     assert c.info["reduced"] is False and c.info["reduction_refused"] == "sampled loop unstable"
     assert c.info["order"] == c.order and c.info["spectral_radius"] < 1
     assert c.info["peak"] <= c.info["gamma"] * (1 + 1e-3)
+
+
+def test_a_failing_norm_computation_is_a_failed_trial(monkeypatch):
+    """slycot's ab13dd can fail to converge on a large closed loop: that trial is FAILED
+    (retried or skipped by the bisection), never a crash of the design."""
+    from slycot.exceptions import SlycotArithmeticError
+
+    from railride.control import hinf_search
+
+    def broken(*args, **kwargs):
+        raise SlycotArithmeticError("QR did not converge", 1)
+
+    monkeypatch.setattr(hinf_search.ct, "norm", broken)
+    assert math.isnan(hinf_search.hinf_norm(ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])))
+
+
+def test_worker_errors_reach_the_parent_readable():
+    """An error whose constructor needs more than its message (slycot's) comes back from a
+    worker as a RuntimeError with its type and message, not as a broken pool."""
+    from slycot.exceptions import SlycotArithmeticError
+
+    from railride.validation.runner import _portable
+
+    err = _portable(SlycotArithmeticError("QR did not converge", 1))
+    assert isinstance(err, RuntimeError) and "SlycotArithmeticError" in str(err)
+    plain = ValueError("x")
+    assert _portable(plain) is plain

@@ -177,6 +177,7 @@ def _reduce(gp: GeneralisedPlant, Ak, Bk, Ck, Dk, order: int, gamma: float):
     if np.linalg.eigvals(cl.A).real.max() >= 0:
         return None
     peak, _ = peak_gain(cl)
-    if peak > gamma * (1 + 1e-3) or hinf_norm(cl) > gamma * (1 + 1e-3):
+    norm = hinf_norm(cl)
+    if peak > gamma * (1 + 1e-3) or not norm <= gamma * (1 + 1e-3):   # nan: unverified
         return None
     return Kr.A, Kr.B, Kr.C, peak

@@ -97,8 +97,17 @@ def peak_gain(cl: ct.StateSpace) -> tuple[float, float]:
 
 def hinf_norm(cl: ct.StateSpace, tol: float = 1e-4) -> float:
     """H-infinity norm of a stable system (python-control ``norm``, slycot ``ab13dd``),
-    to relative accuracy ``tol`` (the checks compare it with gamma (1 + 1e-3))."""
-    return float(ct.norm(cl, p="inf", tol=tol))
+    to relative accuracy ``tol`` (the checks compare it with gamma (1 + 1e-3)).
+
+    ``nan`` where ``ab13dd`` fails (its QR/QZ iteration can fail to converge on a
+    closed loop of about 150 states): the caller treats the trial as failed, not as a
+    crash of the whole design."""
+    from slycot.exceptions import SlycotError
+
+    try:
+        return float(ct.norm(cl, p="inf", tol=tol))
+    except (SlycotError, ArithmeticError, np.linalg.LinAlgError):
+        return math.nan
 
 
 @dataclass(frozen=True)
@@ -151,7 +160,7 @@ def _try(gp: GeneralisedPlant, gamma: float, final: bool = False) -> Trial:
         return Trial(gamma, FAILED, "closed loop unstable")
     norm = hinf_norm(cl)
     if not math.isfinite(norm):
-        return Trial(gamma, FAILED, "norm not finite")
+        return Trial(gamma, FAILED, "norm not computed (ab13dd) or not finite")
     if norm > gamma * (1 + 1e-3):
         return Trial(gamma, INFEASIBLE, f"norm {norm:.4g} > gamma", norm=norm)
     peak = peak_gain(cl)[0] if final else norm

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import pickle
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Hashable, Iterator, Sequence
@@ -40,12 +41,35 @@ def _init_worker(runner: Runner) -> None:
     _WORKER["runner"] = runner
 
 
+def _portable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling back to the parent process, else a RuntimeError
+    with its type and message (some library errors need extra constructor arguments, and
+    an unpicklable error breaks the whole pool instead of reporting itself)."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001 - any failure to round-trip
+        return RuntimeError(f"{type(exc).__name__}: {str(exc).strip()}")
+
+
 def _design_task(keys: tuple[DesignKey, ...]) -> list[Any]:
-    return _WORKER["runner"].design(keys)
+    try:
+        return _WORKER["runner"].design(keys)
+    except Exception as exc:  # noqa: BLE001 - re-raised, in a form the parent can read
+        portable = _portable(exc)
+        if portable is exc:
+            raise
+        raise portable from None
 
 
 def _simulate_task(cases: list[Case], designs: list[Any]) -> list[dict[str, Any]]:
-    return _WORKER["runner"].simulate(cases, designs)
+    try:
+        return _WORKER["runner"].simulate(cases, designs)
+    except Exception as exc:  # noqa: BLE001 - re-raised, in a form the parent can read
+        portable = _portable(exc)
+        if portable is exc:
+            raise
+        raise portable from None
 
 
 def _remote(runner: Runner, kind: str, *args: Any) -> Any:
