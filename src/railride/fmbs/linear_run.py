@@ -47,9 +47,10 @@ from .control_hook import measurement_terms
 from .diagnostics import ContactLoss, RunDiagnostics
 from .flange import lateral_summary
 from .inputs import RailInputs
+from .linear_cache import LINEARISED, system_key
 from .linear_loop import modal_form, step_dense, step_modal, step_modal_controlled
 from .linear_system import (SPLIT, LinearisedVehicle, corrections, discretise_foh_zoh,
-                            linearised_vehicle)
+                            frozen_arrays, linearised_vehicle)
 from .sensors import add_relative_lateral, collect_signals
 
 CHUNK = 2000
@@ -146,7 +147,10 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
         q_now, v_now = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
         sd.SetODE2Coordinates(q_s)
         sd.SetODE2Coordinates_t(np.zeros_like(q_s))
-    lin = linearised_vehicle(fm)
+    # one linearisation per distinct vehicle and static state in a process (linear_cache);
+    # a perturbed start is linearised afresh (the perturbation is not part of the key)
+    lin = (linearised_vehicle(fm) if perturb is not None
+           else LINEARISED.get(system_key(fm), lambda: frozen_arrays(linearised_vehicle(fm))))
     pinv = np.linalg.pinv(lin.basis)
     x0_q = pinv @ (q_now - lin.q_static)
     x0_v = pinv @ v_now

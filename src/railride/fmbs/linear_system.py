@@ -281,6 +281,20 @@ def linearised_vehicle(fm: FmbsVehicle) -> LinearisedVehicle:
                              fm.wheel_loads(), rods(fm, basis, ROD_ELEMENTS))
 
 
+def frozen_arrays(obj):
+    """``obj`` with every array in it (dataclass fields, dict values, nested) read-only, so
+    that a result kept in a cache and shared by several runs cannot be changed by one."""
+    if isinstance(obj, np.ndarray):
+        obj.setflags(write=False)
+    elif isinstance(obj, dict):
+        for v in obj.values():
+            frozen_arrays(v)
+    elif dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        for f in dataclasses.fields(obj):
+            frozen_arrays(getattr(obj, f.name))
+    return obj
+
+
 def discretise_foh_zoh(A: np.ndarray, B_foh: np.ndarray, B_zoh: np.ndarray, h: float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Exact discretisation of ``x' = A x + B_foh u(t) + B_zoh w(t)`` over a step ``h`` with

@@ -18,12 +18,20 @@ For one design and one vehicle (nominal or a robustness variant):
 
 ``stable`` is what the eigenvalues say: for full-active schemes the closed 3-D loop, for
 semi-active ones every constant-coefficient vehicle.
+
+A process keeps what does not depend on the case (:mod:`railride.fmbs.linear_cache`): the
+linearised 3-D vehicle of a stage with its sampled plant, open-loop poles and damper rows
+(:data:`VEHICLES`, by the vehicle's build inputs: the active and semi-active scheme of a
+stage, the H-infinity and LQG rows of one vehicle share it), and the poles and margins
+(:data:`LOOPS`, by the plant's key and the content of the controller's linear loop; the
+semi-active clipping law plays no part in them). The pieces are computed as a single case
+computes them, so a cached record equals a fresh one.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -32,10 +40,15 @@ from ..control.actuators import lag_from_mechatronic
 from ..control.plant import stage_of
 from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
                                  disk_margin, loop_stability)
+from ..fmbs.linear_cache import ResultCache, array_digest, build_key
 from ..vehicle import Vehicle
 
 N_BOUNDS = 5
 """Constant device coefficients checked for a semi-active scheme (d_min, d_max and between)."""
+VEHICLES = ResultCache(maxsize=16)
+"""The process's linearised 3-D vehicles of a stage (:class:`Vehicle3D`)."""
+LOOPS = ResultCache(maxsize=512)
+"""The process's poles and margins, by plant key and controller content."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +73,92 @@ class StabilityEvidence:
                 "design_model": self.design_model.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
                 "device_bounds": {k: v.to_dict() for k, v in self.device_bounds.items()}}
+
+
+@dataclass(frozen=True)
+class Vehicle3D:
+    """The linearised 3-D vehicle of one stage, as the stability evidence uses it.
+
+    Attributes
+    ----------
+    key : what it depends on (cache key)
+    lin : the linearisation (:class:`railride.fmbs.linear_plant.LinearVehicle`)
+    plant : the stage's plant with the device lags, sampled at the controller's interval
+    open_loop : its poles with the controller off
+    extension_rates : the stage's damper rows (:func:`railride.fmbs.linear_plant.
+        stage_extension_rates`)
+    reduced : the reduced plant of the ``"3d"`` design model, or ``None``
+    """
+
+    key: tuple
+    lin: Any
+    plant: Any
+    open_loop: LoopStability
+    extension_rates: dict
+    reduced: Any = None
+
+    def label(self, v: np.ndarray) -> str:
+        """Name of a pole by the velocities of its plant part ``[q, q', forces]``."""
+        n = self.lin.n
+        return " ".join(self.lin.dominant_coordinate(v[n:2 * n]))
+
+
+def vehicle_3d(vehicle: Vehicle, flexible: Any, stage: str, speed_ms: float, dt_s: float,
+               settings: Any, ctrl: ControllerMatrices, reduced: bool = False) -> Vehicle3D:
+    """The stage's linearised 3-D vehicle (from :data:`VEHICLES` when known).
+
+    Parameters
+    ----------
+    vehicle, flexible, speed_ms, settings
+        As :func:`stability_evidence`.
+    stage
+        ``"secondary"`` or ``"primary"`` (its residual damping, devices and lags).
+    dt_s
+        Controller interval [s] the plant is sampled at.
+    ctrl
+        A controller of the stage for the vehicle's actuators (the vehicle does not depend
+        on it: only the stage's residual damping counts).
+    reduced
+        Also the reduced plant of the ``"3d"`` design model.
+    """
+    from ..fmbs import SolverSettings
+
+    settings = settings if settings is not None else SolverSettings()
+    key = build_key(vehicle, speed_ms, flexible, settings, vehicle.vertical_damping(stage)) \
+        + ("stability", stage, float(dt_s), bool(reduced))
+    return VEHICLES.get(key, lambda: _vehicle_3d(key, vehicle, flexible, stage, speed_ms,
+                                                  dt_s, settings, ctrl, reduced))
+
+
+def _vehicle_3d(key, vehicle, flexible, stage, speed_ms, dt_s, settings, ctrl,
+                reduced) -> Vehicle3D:
+    from ..fmbs import ActuatorInput, FmbsVehicle
+    from ..fmbs.linear_plant import linear_plant, linear_vehicle, sampled, stage_extension_rates
+
+    fm = FmbsVehicle(vehicle, speed_ms, flexible,
+                     actuators=ActuatorInput(Controller(ctrl), stage), settings=settings)
+    lin = linear_vehicle(fm)
+    plant = sampled(linear_plant(fm, stage, lag_from_mechatronic(vehicle.mechatronic), lin),
+                    dt_s)
+    rp = None
+    if reduced:
+        from ..fmbs.design_plant import reduced_plant_of
+
+        rp = reduced_plant_of(fm, f"active-{stage}", lin)
+    v3 = Vehicle3D(key, lin, plant, None, stage_extension_rates(fm, stage, lin), rp)
+    open_loop = loop_stability(plant, None, "3-D linearised, controller off", v3.label)
+    return Vehicle3D(key, lin, plant, open_loop, v3.extension_rates, rp)
+
+
+def controller_digest(ctrl: ControllerMatrices) -> str:
+    """Content hash of what the poles and margins take of a controller: its linear loop
+    (the matrices, interval, sensors and devices; not the clipping law or the record)."""
+    return array_digest(ctrl.A, ctrl.By, ctrl.Bu, ctrl.C, ctrl.Dy, float(ctrl.dt_s),
+                        tuple(ctrl.sensor_names), tuple(ctrl.devices))
+
+
+def _loop(key: tuple, compute: Callable[[], Any]) -> Any:
+    return LOOPS.get(key, compute)
 
 
 def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices,
@@ -87,47 +186,37 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
         The run's :class:`railride.fmbs.SolverSettings` (its car-body formulation); default
         the default settings.
     """
-    from ..fmbs import ActuatorInput, FmbsVehicle, SolverSettings
-    from ..fmbs.linear_plant import (damped_vehicle, linear_plant, linear_vehicle, sampled,
-                                     stage_extension_rates)
+    from ..fmbs.linear_plant import damped_vehicle
 
     stage = stage_of(scheme)
-    fm = FmbsVehicle(vehicle, speed_ms, flexible,
-                     actuators=ActuatorInput(Controller(ctrl), stage),
-                     settings=settings if settings is not None else SolverSettings())
-    lin = linear_vehicle(fm)
-    n = lin.n
-
-    def label(v: np.ndarray) -> str:   # plant part [q, q', forces]: name by the velocities
-        return " ".join(lin.dominant_coordinate(v[n:2 * n]))
-
-    plant = sampled(linear_plant(fm, stage, lag_from_mechatronic(vehicle.mechatronic), lin),
-                    ctrl.dt_s)
-    three_d = loop_stability(plant, ctrl, "3-D linearised", label)
-    three_d_open = loop_stability(plant, None, "3-D linearised, controller off", label)
+    v3 = vehicle_3d(vehicle, flexible, stage, speed_ms, ctrl.dt_s, settings, ctrl,
+                    design_model == "3d")
+    cd = controller_digest(ctrl)
+    three_d = _loop(("3-D", v3.key, cd),
+                    lambda: loop_stability(v3.plant, ctrl, "3-D linearised", v3.label))
     if design_model == "3d":   # the reduced linearised 3-D vehicle of this vehicle
-        from ..fmbs.design_plant import reduced_plant_of
-
-        cp = reduced_plant_of(fm, f"active-{stage}", lin)
+        cp, dkey = v3.reduced, ("3d",) + v3.key
     else:
         cp = ControlPlant.from_vehicle(vehicle, f"active-{stage}", carbody=design_model)
+        dkey = (vehicle, stage, design_model)
     names = cp.system.state_names
+    dkey = dkey + (float(ctrl.dt_s), cd)
     design_plant = cp.discretise(ctrl.dt_s)
-    design = loop_stability(design_plant, ctrl, f"design model ({design_model})",
-                            lambda v: names[int(np.argmax(np.abs(v)))])
+    design = _loop(("design",) + dkey, lambda: loop_stability(
+        design_plant, ctrl, f"design model ({design_model})",
+        lambda v: names[int(np.argmax(np.abs(v)))]))
     nyquist_hz = 0.5 / ctrl.dt_s
-    margin = disk_margin(design_plant, ctrl,
-                         np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200))
+    margin = _loop(("margin",) + dkey, lambda: disk_margin(
+        design_plant, ctrl, np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200)))
     bounds: dict[str, LoopStability] = {}
     if ctrl.semi_active is not None:
         law = ctrl.semi_active
         inner = np.geomspace(max(law.d_min, 1e-3 * law.d_max), law.d_max, N_BOUNDS)[1:-1]
         levels = {"d_min": law.d_min, **{f"c = {c:.3g} N s/m": c for c in inner},
                   "d_max": law.d_max}
-        ext = stage_extension_rates(fm, stage, lin)
         for key, c in levels.items():
-            bounds[key] = continuous_stability(
-                damped_vehicle(fm, stage, float(c), lin, ext),
+            bounds[key] = _loop(("dampers", v3.key, float(c)), lambda c=c: continuous_stability(
+                damped_vehicle(None, stage, float(c), v3.lin, v3.extension_rates),
                 f"3-D linearised, devices as dampers of {float(c):g} N s/m",
-                label_of=lambda v: " ".join(lin.dominant_coordinate(v[n:2 * n])))
-    return StabilityEvidence(three_d, three_d_open, design, margin, bounds)
+                label_of=v3.label))
+    return StabilityEvidence(three_d, v3.open_loop, design, margin, bounds)
