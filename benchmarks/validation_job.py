@@ -9,7 +9,8 @@ the steps inside (nested: a timer's time includes the timers below it):
   bisection with its sb10ad calls), the LQG Riccati design, the design-model checks
   (``check_stable`` of the sampled loop), the track weights;
 * 3-D cases: the Exudyn build, the static equilibrium, the linearisation of the run
-  (``linearised_vehicle``), the time run's stepping, the summary; the stability evidence
+  (``linearised_vehicle``), the time run's stepping loop (its ``wall_time_s``), the
+  signals and the summary; the stability evidence
   (its Exudyn build, linearisation, plant rows, loop poles, disk margin and, for
   semi-active schemes, the vehicle with the devices as dampers);
 * 9-DOF cases and the 9-DOF closed loops of the robustness cases.
@@ -68,9 +69,6 @@ TIMED = (
     ("railride.fmbs.linear_run", "corrections", "flange/rod terms"),
     ("railride.fmbs.linear_run", "discretise_foh_zoh", "discretisation"),
     ("railride.fmbs.linear_run", "modal_form", "modal form"),
-    ("railride.fmbs.linear_run", "step_modal", "stepping"),
-    ("railride.fmbs.linear_run", "step_modal_controlled", "stepping"),
-    ("railride.fmbs.linear_run", "step_dense", "stepping"),
     ("railride.fmbs.linear_run", "_result", "signals"),
     ("railride.fmbs.linear_plant", "linear_vehicle", "linearisation (poles)"),
     ("railride.fmbs.linear_plant", "linear_plant", "plant rows"),
@@ -81,7 +79,6 @@ TIMED = (
     ("railride.validation.stability_evidence", "disk_margin", "disk margin"),
     ("railride.validation.stability_evidence", "continuous_stability", "damper poles"),
 )
-STEPPING = "stepping"
 
 
 class Timers:
@@ -115,7 +112,8 @@ class Timers:
                 owner = getattr(owner, cls)
             fn = getattr(owner, name)
             undo.append((owner, name, fn))
-            setattr(owner, name, self.wrap(fn, label))
+            timed = self.wrap(fn, label)
+            setattr(owner, name, _capture_loop(timed) if name == "_result" else timed)
         try:
             yield self
         finally:
@@ -133,8 +131,22 @@ def case_label(c: Case) -> str:
     return f"{c.kind} {c.scheme.name} {c.controller or '-'} {var}"
 
 
-def stepping_s(calls: dict[tuple[str, ...], list[float]]) -> float:
-    return sum(sum(v) for k, v in calls.items() if k[-1] == STEPPING)
+LOOPS_S: list[float] = []
+"""Wall time of each linearised run's stepping loop [s] (``_result``'s ``wall``: the fused
+stepping, or the per-step loop of a valve or a controller called at its samples)."""
+
+
+def _capture_loop(fn: Callable) -> Callable:
+    def result(*args: Any, **kwargs: Any) -> Any:
+        LOOPS_S.append(float(args[13]))
+        return fn(*args, **kwargs)
+    return result
+
+
+def stepping_s() -> float:
+    out = sum(LOOPS_S)
+    LOOPS_S.clear()
+    return out
 
 
 def replay(cases: list[Case], runner: work.ValidationRunner, design_s: dict, case_s: dict,
@@ -262,7 +274,7 @@ def main() -> None:
             runner.simulate([c], [designs.get(c.design)])
             wall = time.perf_counter() - t
             calls = timers.take()
-            step = stepping_s(calls)
+            step = stepping_s()
             case_s[c.key()] = wall + (scale - 1.0) * step
             by_case[case_label(c)].append((wall, step))
             for p, v in calls.items():
@@ -283,6 +295,14 @@ def main() -> None:
               f"{statistics.median(s for _, s in v):11.3f}")
     print(f"\n{'step (nested)':<42} {'calls':>5} {'total s':>9} {'median s':>9}")
     print("\n".join(fmt_tree(all_calls)))
+    se = importlib.import_module("railride.validation.stability_evidence")
+    lc = importlib.import_module("railride.fmbs.linear_cache")
+    caches = {name: {"hits": c.hits, "misses": c.misses}
+              for name, c in (("run linearisations", lc.LINEARISED),
+                              ("stability vehicles", getattr(se, "VEHICLES", None)),
+                              ("stability loops", getattr(se, "LOOPS", None))) if c is not None}
+    print("\ncaches (one process): " + ", ".join(f"{k} {v['hits']} hits / {v['misses']} misses"
+                                                 for k, v in caches.items()))
     print(f"\ntotals: designs {total_design:.1f} s, cases {total_case:.1f} s (stepping "
           f"{total_step:.1f} s at {cfg.duration_s:g} s records)")
     print(f"replay on {args.workers} workers with {args.job_duration_s:g} s records: "
@@ -298,7 +318,7 @@ def main() -> None:
                "steps": {" > ".join(p): {"calls": len(v), "total_s": sum(v),
                                          "median_s": statistics.median(v)}
                          for p, v in all_calls.items()},
-               "replay": sched}
+               "replay": sched, "caches": caches}
         with open(args.json, "w", encoding="utf-8") as fh:
             json.dump(out, fh, indent=2)
 

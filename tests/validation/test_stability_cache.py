@@ -1,0 +1,72 @@
+"""The stability evidence's caches (railride.validation.stability_evidence): the linearised
+3-D vehicle of a stage is made once per process and shared by the stage's schemes and
+controllers; poles and margins are kept by plant and controller content; a cached record
+equals a fresh one exactly, and a changed vehicle or speed is computed afresh."""
+
+from __future__ import annotations
+
+import importlib
+
+import pytest
+
+from railride.control import ControlPlant, design_lqg
+from railride.fmbs import SolverSettings
+from railride.validation import stability_evidence, vehicle_variant
+from railride.vehicle import load_vehicle
+
+se = importlib.import_module("railride.validation.stability_evidence")   # the module
+SETTINGS = SolverSettings(step_s=1e-3, vehicle_formulation="linearised")
+SPEED = 120 / 3.6
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+@pytest.fixture(scope="module")
+def controllers(vehicle):
+    """An LQG design of the primary stage on the rigid 9-DOF model, as the active scheme
+    and with the semi-active scheme's clipping law."""
+    ctrl = design_lqg(ControlPlant.from_vehicle(vehicle, "active-primary", carbody="rigid"),
+                      1.0, 1000.0)
+    law = ControlPlant.from_vehicle(vehicle, "semi-active-primary").semi_active
+    return ctrl, ctrl.with_semi_active(law)
+
+
+def _evidence(vehicle, ctrl, scheme, speed=SPEED):
+    return stability_evidence(vehicle, False, ctrl, scheme, speed, "rigid", SETTINGS)
+
+
+def _clear():
+    se.VEHICLES.clear()
+    se.LOOPS.clear()
+
+
+def test_cached_evidence_equals_a_fresh_one(vehicle, controllers):
+    active, semi = controllers
+    _clear()
+    fresh = _evidence(vehicle, semi, "semi-active-primary").to_dict()
+    assert (se.VEHICLES.hits, se.VEHICLES.misses) == (0, 1)
+    again = _evidence(vehicle, semi, "semi-active-primary").to_dict()
+    assert se.VEHICLES.hits == 1 and se.LOOPS.misses == 8      # 3-D, design, margin, 5 dampers
+    assert again == fresh and len(fresh["device_bounds"]) == se.N_BOUNDS
+    # the active scheme of the stage: the same vehicle and linear loop, no damper rows
+    act = _evidence(vehicle, active, "active-primary").to_dict()
+    assert se.VEHICLES.hits == 2 and se.LOOPS.misses == 8
+    assert act["three_d"] == fresh["three_d"] and act["disk_margin"] == fresh["disk_margin"]
+    assert act["device_bounds"] == {}
+    _clear()        # computed afresh, with nothing kept: the same record
+    assert _evidence(vehicle, semi, "semi-active-primary").to_dict() == fresh
+
+
+def test_another_vehicle_or_speed_is_computed_afresh(vehicle, controllers):
+    _, semi = controllers
+    _clear()
+    nominal = _evidence(vehicle, semi, "semi-active-primary").to_dict()
+    heavier = _evidence(vehicle_variant(vehicle, 1.2, 1.0), semi,
+                        "semi-active-primary").to_dict()
+    faster = _evidence(vehicle, semi, "semi-active-primary", SPEED * 1.15).to_dict()
+    assert (se.VEHICLES.hits, se.VEHICLES.misses) == (0, 3)
+    assert heavier["three_d_open"] != nominal["three_d_open"]
+    assert faster["three_d_open"] != nominal["three_d_open"]
