@@ -138,7 +138,7 @@ stepping, or the per-step loop of a valve or a controller called at its samples)
 
 def _capture_loop(fn: Callable) -> Callable:
     def result(*args: Any, **kwargs: Any) -> Any:
-        LOOPS_S.append(float(args[13]))
+        LOOPS_S.append(float(args[14]))
         return fn(*args, **kwargs)
     return result
 

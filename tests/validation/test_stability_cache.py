@@ -70,3 +70,30 @@ def test_another_vehicle_or_speed_is_computed_afresh(vehicle, controllers):
     assert (se.VEHICLES.hits, se.VEHICLES.misses) == (0, 3)
     assert heavier["three_d_open"] != nominal["three_d_open"]
     assert faster["three_d_open"] != nominal["three_d_open"]
+
+
+def test_controlled_cases_of_one_vehicle_speed_and_stage_run_in_one_task(vehicle):
+    """The validation's batches: the cases that share a linearised vehicle go to one worker
+    (so its cache serves them all); 9-DOF runs, passive and controller-off runs alone."""
+    from collections import defaultdict
+
+    from railride.validation import ValidationConfig, ValidationRunner, ValidationSetup
+    from railride.validation._fmbs_setup import TrackSpec
+    from railride.validation.fmbs_validation import _cases
+
+    cfg = ValidationConfig(vehicle_formulation="linearised")
+    cases = _cases(cfg, vehicle, ValidationSetup(TrackSpec("fra5", 1, (1.0, 150.0))))
+    runner = ValidationRunner()
+    groups = defaultdict(list)
+    for c in cases:
+        groups[runner.batch(c)].append(c)
+    alone = groups.pop(None)
+    assert {c.kind for c in alone} >= {"ninedof", "baseline"}
+    assert all(not c.scheme.mechatronic or c.kind in ("ninedof", "baseline") for c in alone)
+    for members in groups.values():
+        assert len({(c.variant, c.speed_kmh, c.scheme.stage) for c in members}) == 1
+        assert {c.scheme.name.startswith("semi-active") for c in members} == {True, False}
+    # the robustness vehicles: H-infinity and LQG, active and semi-active of a stage
+    assert max(len(m) for m in groups.values()) == 4
+    assert sum(len(m) for m in groups.values()) == sum(
+        c.scheme.mechatronic and c.kind in ("speed", "robustness") for c in cases)

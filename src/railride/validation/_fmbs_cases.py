@@ -3,8 +3,9 @@
 :class:`ValidationRunner` is the validation's :class:`railride.validation.engine.Runner`:
 each design alone (H-infinity or LQG on the design model, :func:`make_design`; a design
 that fails is recorded as a :class:`~railride.validation.engine.DesignFailure` and the
-cases that need it report it), each case simulated alone: ``kind`` ``"ninedof"`` in the
-simplified model, the others (``speed``, ``baseline``, ``robustness``) in the 3-D model.
+cases that need it report it); ``kind`` ``"ninedof"`` in the simplified model, the others
+(``speed``, ``baseline``, ``robustness``) in the 3-D model, the controlled 3-D cases of one
+vehicle, speed and stage in one task (:meth:`ValidationRunner.batch`), the others alone.
 Cases carry the typed vehicle, scheme and :class:`ValidationSetup`; a worker rebuilds only
 the track (same spec and seed, same profile).
 """
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Sequence
+from typing import Any, Hashable, Sequence
 
 import numpy as np
 
@@ -53,6 +54,16 @@ class ValidationRunner(Runner):
                 # a synthesis that fails on this design model: recorded, the sweep goes on
                 out.append(DesignFailure(f"{type(exc).__name__}: {exc}".splitlines()[0]))
         return out
+
+    def batch(self, case: Case) -> Hashable | None:
+        """The controlled 3-D cases of one vehicle (nominal or variant), speed and stage run
+        in one task: they share the process's linearisations of that vehicle (its run and
+        its stability evidence) and, for the active and semi-active scheme of one design,
+        the poles and margins (:mod:`railride.validation.stability_evidence`)."""
+        if (case.kind == "ninedof" or not case.scheme.mechatronic
+                or case.controller not in ("hinf", "lqg")):
+            return None
+        return (case.variant, case.speed_kmh, case.scheme.stage)
 
     def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
         return [run_ninedof_case(c, d) if c.kind == "ninedof" else run_fmbs_case(c, d)
