@@ -296,9 +296,12 @@ def main() -> None:
     print(f"\n{'step (nested)':<42} {'calls':>5} {'total s':>9} {'median s':>9}")
     print("\n".join(fmt_tree(all_calls)))
     se = importlib.import_module("railride.validation.stability_evidence")
-    lc = importlib.import_module("railride.fmbs.linear_cache")
+    try:
+        run_cache = importlib.import_module("railride.fmbs.linear_cache").LINEARISED
+    except ImportError:     # a version without the caches (a "before" measurement)
+        run_cache = None
     caches = {name: {"hits": c.hits, "misses": c.misses}
-              for name, c in (("run linearisations", lc.LINEARISED),
+              for name, c in (("run linearisations", run_cache),
                               ("stability vehicles", getattr(se, "VEHICLES", None)),
                               ("stability loops", getattr(se, "LOOPS", None))) if c is not None}
     print("\ncaches (one process): " + ", ".join(f"{k} {v['hits']} hits / {v['misses']} misses"

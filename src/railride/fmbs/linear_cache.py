@@ -19,6 +19,10 @@ deterministic, and the key holds all their inputs):
 * :func:`array_digest`: content hash of arrays (matrices a computation takes).
 
 The caches hold at most :attr:`ResultCache.maxsize` entries (the oldest dropped first).
+The keys take the Exudyn system to be the one ``FmbsVehicle`` builds from its inputs: a
+system changed by hand after the build (other than the rails' offsets) is not told apart;
+such a run is linearised afresh only if it is perturbed (``perturb``, never cached) or after
+``LINEARISED.clear()``.
 """
 
 from __future__ import annotations

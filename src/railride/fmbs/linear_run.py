@@ -4,7 +4,9 @@
 :meth:`railride.fmbs.simulate.FmbsVehicle.run` call :func:`run_linearised`. The system is
 that of :mod:`railride.fmbs.linear_system` (all four irregularity channels through the
 contact offsets); states ``q, q'`` (independent coordinates) and, for force actuators, the
-device lag's forces. Over each step ``h``:
+device lag's forces (the linearisation is made once per distinct vehicle and static state
+in a process and shared by its runs, :mod:`railride.fmbs.linear_cache`). Over each step
+``h``:
 
 * the rail offsets are linear between their samples (first-order hold: the rail inputs
   are smooth, and the multibody run applies them at the step ends);
