@@ -66,3 +66,24 @@ def test_about_passive_beats_the_clipped_active_design(runs):
     assert clipped["centre"] > ours["centre"] + 0.2
     assert clipped["front"] > ours["front"] + 0.2
     assert "nominal_damping_ns_per_m" not in runs["clipped-active"][2]["design"]
+
+
+def test_stability_evidence_sees_the_design_as_it_was_made():
+    """The semi-active secondary design about its nominal damper: its loops on the design
+    model and with the linearised flexible 3-D vehicle are evaluated with that damper in
+    the plant (the valve holding c0 is a damper without lag), and are stable (measured:
+    least damping ratio 0.2 % at 24.6 Hz in 3-D, 0.5 % at 24.2 Hz on the design model)."""
+    from railride.carbody_fe import modal_basis
+    from railride.validation import stability_evidence
+
+    vehicle = load_vehicle()
+    sc = design_scheme_controller(vehicle, "semi-active-secondary", "hinf", 1.0,
+                                  design_model="fe", semi_active_design="about-passive")
+    ev = stability_evidence(vehicle, modal_basis(vehicle), sc.matrices,
+                            "semi-active-secondary", SPEED, "fe")
+    rec = ev.to_dict()
+    assert "nominal damper 90000" in rec["design_model"]["model"]
+    assert "nominal damper 90000" in rec["three_d"]["model"]
+    assert rec["design_model"]["stable"] and rec["three_d"]["stable"]
+    assert all(b["stable"] for b in rec["device_bounds"].values())
+    assert rec["disk_margin"]["alpha"] > 0.3      # measured 0.46 (4.1 dB / 26 deg)

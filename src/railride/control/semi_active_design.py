@@ -74,11 +74,17 @@ def nominal_damping(vehicle: Vehicle, stage: str) -> float:
 def nominal_design_vehicle(vehicle: Vehicle, stage: str) -> Vehicle:
     """The vehicle whose ``stage`` plant is the design model of the ``"about-passive"``
     rule: the residual damping of the stage raised by :func:`nominal_damping`."""
+    return with_damper(vehicle, stage, nominal_damping(vehicle, stage))
+
+
+def with_damper(vehicle: Vehicle, stage: str, c0_ns_per_m: float) -> Vehicle:
+    """``vehicle`` whose mechatronic ``stage`` keeps ``c0_ns_per_m`` [N s/m] per device on
+    top of its residual damping (the plant a nominal-damper controller's correction sees;
+    for a robustness variant, its own residual plus the design's ``c0``)."""
     key = f"residual_damping_{stage}"
     mech = vehicle.mechatronic
-    c0 = nominal_damping(vehicle, stage)
     return dataclasses.replace(vehicle, mechatronic=dataclasses.replace(
-        mech, **{key: getattr(mech, key) + c0}))
+        mech, **{key: getattr(mech, key) + float(c0_ns_per_m)}))
 
 
 def about_nominal_damper(ctrl: ControllerMatrices, c0_ns_per_m: float) -> ControllerMatrices:

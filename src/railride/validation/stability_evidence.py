@@ -15,6 +15,10 @@ For one design and one vehicle (nominal or a robustness variant):
   cannot feed energy in; the vehicle with coefficients in that range is what it can make.
   The vehicle itself is not passive (creep forces), so this is evidence, not proof.
   ``three_d`` is then the linear demand loop (clipping bypassed), kept for information.
+  A semi-active design made about a nominal damper ``c0``
+  (:mod:`railride.control.semi_active_design`) is evaluated as it was designed: on the
+  plants with ``c0`` in parallel with each device (the valve holding ``c0`` is that
+  damper, without lag), with the design's correction through the device lag.
 
 ``stable`` is what the eigenvalues say: for full-active schemes the closed 3-D loop, for
 semi-active ones every constant-coefficient vehicle.
@@ -38,6 +42,8 @@ import numpy as np
 from ..control import ControlPlant, Controller, ControllerMatrices
 from ..control.actuators import lag_from_mechatronic
 from ..control.plant import stage_of
+from ..control.semi_active_design import (nominal_damper_of, with_damper,
+                                          without_nominal_damper)
 from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
                                  disk_margin, loop_stability)
 from ..fmbs.linear_cache import ResultCache, array_digest, build_key
@@ -88,6 +94,7 @@ class Vehicle3D:
     extension_rates : the stage's damper rows (:func:`railride.fmbs.linear_plant.
         stage_extension_rates`)
     reduced : the reduced plant of the ``"3d"`` design model, or ``None``
+    fm : the 3-D vehicle linearised (for plants with a nominal damper added)
     """
 
     key: tuple
@@ -96,6 +103,15 @@ class Vehicle3D:
     open_loop: LoopStability
     extension_rates: dict
     reduced: Any = None
+    fm: Any = None
+
+    def plant_with_damper(self, stage: str, lag: Any, dt_s: float, c0: float) -> Any:
+        """The sampled plant with a damper of ``c0`` [N s/m] in parallel with each device
+        (the nominal damper of a semi-active design made about it), cached."""
+        from ..fmbs.linear_plant import linear_plant, sampled
+
+        return LOOPS.get(("plant c0", self.key, float(c0)), lambda: sampled(
+            linear_plant(self.fm, stage, lag, self.lin, parallel_damping=c0), dt_s))
 
     def label(self, v: np.ndarray) -> str:
         """Name of a pole by the velocities of its plant part ``[q, q', forces]``."""
@@ -147,7 +163,7 @@ def _vehicle_3d(key, vehicle, flexible, stage, speed_ms, dt_s, settings, ctrl,
         rp = reduced_plant_of(fm, f"active-{stage}", lin)
     v3 = Vehicle3D(key, lin, plant, None, stage_extension_rates(fm, stage, lin), rp)
     open_loop = loop_stability(plant, None, "3-D linearised, controller off", v3.label)
-    return Vehicle3D(key, lin, plant, open_loop, v3.extension_rates, rp)
+    return Vehicle3D(key, lin, plant, open_loop, v3.extension_rates, rp, fm)
 
 
 def controller_digest(ctrl: ControllerMatrices) -> str:
@@ -191,23 +207,32 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
     stage = stage_of(scheme)
     v3 = vehicle_3d(vehicle, flexible, stage, speed_ms, ctrl.dt_s, settings, ctrl,
                     design_model == "3d")
-    cd = controller_digest(ctrl)
-    three_d = _loop(("3-D", v3.key, cd),
-                    lambda: loop_stability(v3.plant, ctrl, "3-D linearised", v3.label))
-    if design_model == "3d":   # the reduced linearised 3-D vehicle of this vehicle
-        cp, dkey = v3.reduced, ("3d",) + v3.key
+    # A semi-active design made about a nominal damper c0: its loops are those it was
+    # designed as, the plant with c0 in parallel with each device (the valve at c0 is that
+    # damper, F = c0 v_rel with no lag) and the correction through the device lag.
+    c0 = nominal_damper_of(ctrl)
+    loop_ctrl = without_nominal_damper(ctrl)
+    with_c0 = f", nominal damper {c0:g} N s/m" if c0 else ""
+    plant_3d = (v3.plant_with_damper(stage, lag_from_mechatronic(vehicle.mechatronic),
+                                     ctrl.dt_s, c0) if c0 else v3.plant)
+    three_d = _loop(("3-D", v3.key, c0, controller_digest(loop_ctrl)), lambda: loop_stability(
+        plant_3d, loop_ctrl, "3-D linearised" + with_c0, v3.label))
+    if design_model == "3d":   # the reduced linearised 3-D vehicle (residual damping only)
+        cp, dkey, design_ctrl, with_c0 = v3.reduced, ("3d",) + v3.key, ctrl, ""
     else:
-        cp = ControlPlant.from_vehicle(vehicle, f"active-{stage}", carbody=design_model)
-        dkey = (vehicle, stage, design_model)
+        cp = ControlPlant.from_vehicle(with_damper(vehicle, stage, c0) if c0 else vehicle,
+                                       f"active-{stage}", carbody=design_model)
+        dkey, design_ctrl = (vehicle, stage, design_model, c0), loop_ctrl
     names = cp.system.state_names
-    dkey = dkey + (float(ctrl.dt_s), cd)
+    dkey = dkey + (float(ctrl.dt_s), controller_digest(design_ctrl))
     design_plant = cp.discretise(ctrl.dt_s)
     design = _loop(("design",) + dkey, lambda: loop_stability(
-        design_plant, ctrl, f"design model ({design_model})",
+        design_plant, design_ctrl, f"design model ({design_model}){with_c0}",
         lambda v: names[int(np.argmax(np.abs(v)))]))
     nyquist_hz = 0.5 / ctrl.dt_s
     margin = _loop(("margin",) + dkey, lambda: disk_margin(
-        design_plant, ctrl, np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200)))
+        design_plant, design_ctrl,
+        np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200)))
     bounds: dict[str, LoopStability] = {}
     if ctrl.semi_active is not None:
         law = ctrl.semi_active
