@@ -152,7 +152,7 @@ def test_modal_lookahead_with_flange_contact_equals_the_dense_recursion():
     free, _ = step_dense(ad, b0, b1, off, np.zeros(nx))
     gap = 0.6 * np.abs(free @ Y.T).max()
     corr = Corrections(Y, bf, np.full((n_steps + 1, 4), gap), np.full((n_steps + 1, 4), -gap),
-                       50.0, np.zeros((0, 3)), np.zeros(0))
+                       50.0, np.zeros((0, 3)), np.zeros(0), np.zeros(0))
     dense, f_dense = step_dense(ad, b0, b1, off, np.zeros(nx), corr)
     fast, f_fast = step_modal(modal_form(ad), b0, b1, off, np.zeros(nx), corr)
     share = np.mean(np.any(f_dense != 0.0, axis=1))
@@ -188,7 +188,7 @@ def test_modal_plant_with_controller_equals_the_dense_closed_loop():
     _, _, _, bf = discretise_foh_zoh(A, np.zeros((nx, 0)), np.vstack([np.zeros((nx // 2, 4)),
                                                                         Y[:, :nx // 2].T]), STEP)
     corr = Corrections(Y, bf, np.full((n, 4), gap),
-                       np.full((n, 4), -gap), 2.0, np.zeros((0, 3)), np.zeros(0))
+                       np.full((n, 4), -gap), 2.0, np.zeros((0, 3)), np.zeros(0), np.zeros(0))
     dense, f_dense = step_dense(phi, g0, g1, off, np.zeros(nx + nc), corr.padded(nc))
     assert np.all(np.isfinite(dense))
     X, f_fast, S = step_modal_controlled(modal_form(ad), b0, b1, off, np.zeros(nx),

@@ -3,8 +3,16 @@ elements the linearisation keeps.
 
 ``z[k+1] = Phi z[k] + G0 o[k] + G1 o[k+1] + B_c f(Y_c z[k], k)`` with ``f`` the forces of
 :class:`Corrections` evaluated on the state at the step's start and held over the step
-(ZOH): the flange stops (dead band, :mod:`railride.fmbs.flange`) and the second-order
-length change of the stiff rods (:mod:`railride.fmbs.linear_system`). The system is taken
+(ZOH): the flange stops (dead band, :mod:`railride.fmbs.flange`). The stiff rods' forces
+beyond their linear part (:mod:`railride.fmbs.linear_system`), when kept, make all the
+corrections enter with first-order hold instead: ``f`` linear over the step from its
+value at the start to its value on the predicted end state (the step with ``f`` held),
+``z[k+1] = z* + B_1 (f(Y_c z*, k + 1) - f(Y_c z[k], k))`` with ``B_1`` the end value's
+FOH columns. A force held as a staircase excites the stiff mounts' fast modes at every
+step, which the exact discretisation keeps undamped (the multibody integrator damps them
+numerically); with the rods in a controlled loop that made the flexible car's Wk RMS
+25 % off at 1 ms steps, the first-order hold brings it within 1 %
+(``benchmarks/fmbs.py``). The system is taken
 to modal coordinates (``Phi = V diag(lam) V^-1``, complex), so that a step is an
 element-wise product instead of a dense matrix product; without corrections a whole
 stretch is one first-order recursion per mode (``scipy.signal.lfilter``). The modal form is
@@ -14,6 +22,7 @@ recursion runs. :func:`step_dense` is the reference the tests compare it with.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +31,21 @@ from scipy.signal import lfilter
 MAX_CONDITION = 1.0e8
 """Largest condition number of the eigenvector matrix for the modal form [-]."""
 CHUNK = 2000
-"""Steps whose input terms are formed in one matrix product."""
+"""Steps whose input terms are formed in one matrix product (and after which a stepping
+function checks the state, ``check``)."""
+
+
+class Diverged(Exception):
+    """The state failed the caller's ``check`` at the end of a chunk; ``step`` is its index."""
+
+    def __init__(self, step: int) -> None:
+        super().__init__(f"state failed its check at step {step}")
+        self.step = int(step)
+
+
+def _checked(check, z: np.ndarray, step: int) -> None:
+    if check is not None and not check(z):
+        raise Diverged(step)
 
 
 @dataclass(frozen=True)
@@ -38,9 +61,13 @@ class Corrections:
     up, low : flange stop positions relative to the static state, ``(n_steps + 1, 4)`` [m]
     k_f : flange stiffness [N/m]
     axis : unit axis of each rod at the static state, ``(n_r, 3)``
-    k_over_2l : ``k / (2 L)`` of each rod [N/m^2]
+    stiffness : axial stiffness of each rod [N/m]
+    length : length of each rod at the static state [m]
+    tension : axial force of each rod at the static state (tension positive) [N]; None: 0
     accel : ``M^-1 G``, ``(n, 4 + 3 n_r)``: generalised acceleration per unit force (the
         forces' share of the sensors' acceleration readings), or None
+    cols_end : ``B_1``, ``(nz, 4 + 3 n_r)``: state change over a step per unit force at
+        the step's end under first-order hold (module docstring), or None: forces held
     """
 
     rows: np.ndarray
@@ -49,48 +76,62 @@ class Corrections:
     low: np.ndarray
     k_f: float
     axis: np.ndarray
-    k_over_2l: np.ndarray
+    stiffness: np.ndarray
+    length: np.ndarray
+    tension: np.ndarray | None = None
     accel: np.ndarray | None = None
+    cols_end: np.ndarray | None = None
 
     def padded(self, n_extra: int) -> "Corrections":
         """The same with ``n_extra`` further states (a controller's) that it does not touch."""
         m = self.rows.shape[0]
-        return Corrections(np.hstack([self.rows, np.zeros((m, n_extra))]),
-                           np.vstack([self.cols, np.zeros((n_extra, m))]), self.up, self.low,
-                           self.k_f, self.axis, self.k_over_2l, self.accel)
+        end = (None if self.cols_end is None
+               else np.vstack([self.cols_end, np.zeros((n_extra, m))]))
+        return dataclasses.replace(self, rows=np.hstack([self.rows, np.zeros((m, n_extra))]),
+                                   cols=np.vstack([self.cols, np.zeros((n_extra, m))]),
+                                   cols_end=end)
 
     def __post_init__(self) -> None:
-        # each rod's end force is a quadratic form of its d: rod_c = d' Q_c d with
-        # Q_c = (k / 2L) (3 a_c a a' - a_c I - a e_c' - e_c a'); evaluated as one matrix
-        # product with the six products d_p d_q (p <= q) of every rod
         n_r = self.axis.shape[0]
-        pairs = [(p, q) for p in range(3) for q in range(p, 3)]
-        i1 = np.array([3 * i + p for i in range(n_r) for p, _ in pairs], dtype=int)
-        i2 = np.array([3 * i + q for i in range(n_r) for _, q in pairs], dtype=int)
-        hs = np.zeros((3 * n_r, 6 * n_r))
-        eye = np.eye(3)
-        for i in range(n_r):
-            a = self.axis[i]
-            for c in range(3):
-                qc = self.k_over_2l[i] * (3 * a[c] * np.outer(a, a) - a[c] * eye
-                                          - np.outer(a, eye[c]) - np.outer(eye[c], a))
-                for j, (p, q) in enumerate(pairs):
-                    hs[3 * i + c, 6 * i + j] = qc[p, q] if p == q else 2 * qc[p, q]
-        object.__setattr__(self, "_i1", i1)
-        object.__setattr__(self, "_i2", i2)
-        object.__setattr__(self, "_hs", hs)
+        t0 = np.zeros(n_r) if self.tension is None else np.asarray(self.tension, float)
+        length = np.asarray(self.length, float).reshape(n_r)
+        k = np.asarray(self.stiffness, float).reshape(n_r)
+        object.__setattr__(self, "_t0", t0)
+        object.__setattr__(self, "_k", k[:, None])
+        object.__setattr__(self, "_len", length[:, None])
+        object.__setattr__(self, "_rest", (length - t0 / np.where(k > 0, k, 1.0))[:, None])
+        object.__setattr__(self, "_ends", length[:, None] * self.axis)
+        object.__setattr__(self, "_t0_over_l", (t0 / np.where(length > 0, length, 1.0))[:, None])
+
+    def rod_forces(self, d: np.ndarray) -> np.ndarray:
+        """The rods' end forces beyond the linearisation for the end displacements ``d``
+        (end 1 minus end 0, ``(n_r, 3)`` [m]): the exact spring force on end 1,
+        ``-k (|r| - L_0) r / |r|`` with ``r = L a + d`` and ``L_0`` the rest length, minus
+        its value and its linear part at ``d = 0``, ``-T_0 a - k (a . d) a - (T_0 / L)
+        (d - (a . d) a)`` [N], ``(n_r, 3)``.
+
+        To second order this is ``-(k / 2L) (|d_perp|^2 a + 2 (a . d) d_perp)``, the cubic
+        term of the spring energy; but the rods are stiff, so that ``a . d`` stays near
+        ``-|d_perp|^2 / 2L`` and the quartic term, of the same order, cancels most of the
+        transverse part: the cubic term alone takes a controlled run further from the
+        multibody one than dropping the rods' nonlinearity altogether.
+        """
+        a = self.axis
+        r = self._ends + d
+        nr = np.sqrt(np.einsum("ij,ij->i", r, r))[:, None]
+        ad = np.einsum("ij,ij->i", a, d)[:, None]
+        exact = -self._k * (nr - self._rest) * (r / nr)
+        return exact + self._t0[:, None] * a + self._k * ad * a + self._t0_over_l * (d - ad * a)
 
     def forces(self, y: np.ndarray, k: int) -> np.ndarray:
         """Forces for the readings ``y = Y z`` at step ``k``: the flange forces (positive on
-        the left flange, acting against the displacement) and each rod's end force of the
-        cubic term of its energy ``(k / 2L) (a . d) |d_perp|^2``,
-        ``-(k / 2L) (|d_perp|^2 a + 2 (a . d) d_perp)``."""
+        the left flange, acting against the displacement) and each rod's end force beyond
+        its linear part (:meth:`rod_forces`)."""
         out = np.empty(y.size)
         g = y[:4]
         out[:4] = self.k_f * (np.minimum(np.maximum(g, self.low[k]), self.up[k]) - g)
         if y.size > 4:
-            d = y[4:]
-            out[4:] = self._hs @ (d[self._i1] * d[self._i2])
+            out[4:] = self.rod_forces(y[4:].reshape(-1, 3)).ravel()
         return out
 
 
@@ -151,14 +192,19 @@ def _flange_chunk(lam, zm, w, buf, F, ym, bm, corr, c0):
             j += 1
 
 
-def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None):
+def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None, check=None):
     """The recursion with dense matrices; returns ``(Z, F)``, the states and the forces of
-    the corrections at every step (``F`` with zero columns without corrections)."""
+    the corrections at every step (``F`` with zero columns without corrections).
+
+    ``check(z) -> bool``, if given, is called on the state after every :data:`CHUNK` steps;
+    :class:`Diverged` is raised when it fails (the stepping functions leave numpy's
+    floating-point error handling to the caller: a diverging loop overflows)."""
     n_steps = off.shape[0] - 1
     Z = np.empty((n_steps + 1, phi.shape[0]))
     F = np.zeros((n_steps + 1, 0 if corr is None else corr.rows.shape[0]))
     z = np.array(z0, dtype=float)
     Z[0] = z
+    foh = corr is not None and corr.cols_end is not None
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ g0.T + off[c0 + 1:c1 + 1] @ g1.T
@@ -167,9 +213,12 @@ def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None):
                 f = corr.forces(corr.rows @ z, k)
                 F[k] = f
                 z = phi @ z + w[k - c0] + corr.cols @ f
+                if foh:          # first-order hold to the force on the predicted end state
+                    z += corr.cols_end @ (corr.forces(corr.rows @ z, k + 1) - f)
             else:
                 z = phi @ z + w[k - c0]
             Z[k + 1] = z
+        _checked(check, z, c1)
     if corr is not None:
         F[-1] = corr.forces(corr.rows @ z, n_steps)
     return Z, F
@@ -196,9 +245,9 @@ def modal_form(phi: np.ndarray):
     return lam[keep], V[:, keep] * weight, Vi[keep]
 
 
-def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
+def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None, check=None):
     """The same recursion in modal coordinates (module docstring), ``modal`` from
-    :func:`modal_form`."""
+    :func:`modal_form`; ``check`` as in :func:`step_dense`."""
     lam, V, Vi = modal
     n_steps = off.shape[0] - 1
     nx, nz = V.shape
@@ -210,6 +259,7 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
     F = np.zeros((n_steps + 1, 0 if corr is None else corr.rows.shape[0]))
     if corr is not None:
         ym, bm = corr.rows @ V, Vi @ corr.cols
+        be = None if corr.cols_end is None else Vi @ corr.cols_end
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         m = c1 - c0
@@ -218,7 +268,7 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
             # one first-order recursion per mode over the chunk, from its start state
             for j in range(nz):
                 buf[:m, j], _ = lfilter([1.0], [1.0, -lam[j]], w[:, j], zi=[lam[j] * zm[j]])
-        elif corr.rows.shape[0] == 4:
+        elif corr.rows.shape[0] == 4 and corr.cols_end is None:
             _flange_chunk(lam, zm, w, buf, F, ym, bm, corr, c0)
         else:
             forces = corr.forces
@@ -226,21 +276,27 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None):
                 f = forces((ym @ zm).real, k)
                 F[k] = f
                 zm = lam * zm + w[k - c0] + bm @ f
+                if be is not None:   # first-order hold (module docstring)
+                    zm = zm + be @ (forces((ym @ zm).real, k + 1) - f)
                 buf[k - c0] = zm
         zm = buf[m - 1].copy()
         Z[c0 + 1:c1 + 1] = (buf[:m] @ V.T).real
+        _checked(check, Z[c1], c1)
     if corr is not None:
         F[-1] = corr.forces(corr.rows @ Z[-1], n_steps)
     return Z, F
 
 
-def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None = None):
+def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None = None,
+                          meas_f: np.ndarray | None = None, check=None):
     """The plant in modal coordinates with a linear discrete controller in the loop (its
     own dense state: the closed loop's eigenvectors are ill-conditioned where the plant's
     are not). ``ctrl = (Ak, Bk, Ck, Dk, Mx, Mo, Bu)``: ``u = Ck s + Dk y``, ``s' = Ak s +
-    Bk y`` on the measurements ``y = Mx z + Mo o`` at the step's start, the plant driven
-    by ``Bu u`` held over the step. Returns ``(Z, F, S)``: plant states, correction
-    forces, controller states."""
+    Bk y`` on the measurements ``y = Mx z + Mo o + meas_f f`` at the step's start (``f``
+    the corrections' forces of the same state, ``meas_f`` their direct share of the
+    measurements, ``(ny, n_c)``, or None), the plant driven by ``Bu u`` held over the step.
+    Returns ``(Z, F, S)``: plant states, correction forces, controller states; ``check``
+    as in :func:`step_dense` (on the plant state)."""
     lam, V, Vi = modal
     Ak, Bk, Ck, Dk, Mx, Mo, Bu = ctrl
     n_steps = off.shape[0] - 1
@@ -249,6 +305,7 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     n_c = 0 if corr is None else corr.rows.shape[0]
     read = np.vstack([Mx, np.zeros((0, nx)) if corr is None else corr.rows]) @ V
     drive = np.hstack([Vi @ Bu, np.zeros((nz, 0)) if corr is None else Vi @ corr.cols])
+    sense = None if (meas_f is None or n_c == 0 or not np.any(meas_f)) else meas_f
     Z = np.empty((n_steps + 1, nx))
     S = np.zeros((n_steps + 1, Ak.shape[0]))
     Z[0] = z0
@@ -257,12 +314,15 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     F = np.zeros((n_steps + 1, n_c))
     uf = np.zeros(Bu.shape[1] + n_c, dtype=complex)     # complex: no cast in drive @ uf
     nu, n_s = Bu.shape[1], Ak.shape[0]
-    flange_only = n_c == 4
+    flange_only = n_c == 4 and corr.cols_end is None
     if flange_only:
         up, low, k_f = corr.up, corr.low, corr.k_f
         fb = np.zeros(4)
     loop = np.block([[Ck, Dk], [Ak, Bk]])
     sy = np.zeros(n_s + ny)                      # controller state and measurements
+    foh = n_c and corr.cols_end is not None
+    if foh:
+        y_end, b_end = corr.rows @ V, Vi @ corr.cols_end
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         m = c1 - c0
@@ -273,10 +333,6 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
             r = (read @ zm).real
             sy[n_s:] = r[:ny]
             sy[n_s:] += yo[j]
-            us = loop @ sy                       # [u; s'] = [[Ck, Dk], [Ak, Bk]] [s; y]
-            uf[:nu] = us[:nu]
-            sy[:n_s] = us[nu:]
-            S[k + 1] = us[nu:]
             if flange_only:                      # the dead band inline (the common case)
                 g = r[ny:]
                 np.maximum(g, low[k], out=fb)
@@ -289,10 +345,19 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
                 f = corr.forces(r[ny:], k)
                 F[k] = f
                 uf[nu:] = f
+            if sense is not None:
+                sy[n_s:] += sense @ F[k]
+            us = loop @ sy                       # [u; s'] = [[Ck, Dk], [Ak, Bk]] [s; y]
+            uf[:nu] = us[:nu]
+            sy[:n_s] = us[nu:]
+            S[k + 1] = us[nu:]
             zm = lam * zm + w[j] + drive @ uf
+            if foh:                              # first-order hold (module docstring)
+                zm += b_end @ (corr.forces((y_end @ zm).real, k + 1) - F[k])
             buf[j] = zm
         zm = buf[m - 1].copy()
         Z[c0 + 1:c1 + 1] = (buf[:m] @ V.T).real
+        _checked(check, Z[c1], c1)
     if n_c:
         F[-1] = corr.forces(corr.rows @ Z[-1], n_steps)
     return Z, F, S

@@ -47,7 +47,8 @@ from .control_hook import measurement_terms
 from .diagnostics import ContactLoss, RunDiagnostics
 from .flange import lateral_summary
 from .inputs import RailInputs
-from .linear_loop import modal_form, step_dense, step_modal, step_modal_controlled
+from .linear_loop import (Diverged, modal_form, step_dense, step_modal,
+                          step_modal_controlled)
 from .linear_system import (SPLIT, LinearisedVehicle, corrections, discretise_foh_zoh,
                             linearised_vehicle)
 from .sensors import add_relative_lateral, collect_signals
@@ -208,6 +209,10 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             cv @ np.hstack([np.zeros((n, n)), np.eye(n), np.zeros((n, n_lag))]) + ca @ Sa
         m_o = co + ca @ Sao
         m_e = ca @ Sae
+        # the flange and rod forces held over the step act on the bodies directly: their
+        # share of the accelerations the controller measures (as the multibody run's
+        # sensors read them)
+        m_c = ca @ corr.accel if corr.accel is not None else np.zeros((len(ca), 0))
         controller = act.controller
         if hasattr(controller, "reset"):
             controller.reset()
@@ -227,78 +232,100 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     cpu0 = _time.process_time()
     t0 = _time.perf_counter()
     command = np.zeros(nd)
-    if fused:
-        # passive, or a linear controller at every step: the sampled plant in modal
-        # coordinates (the controller beside it), else the dense sampled closed loop
-        ctrl_m = None
-        n_loop = nx
-        if act is not None:
-            Ak, Bk, Ck, Dk = controller.matrices.linear_loop()
-            ctrl_m = (Ak, Bk, Ck, Dk, m_x, m_o, bw0)
-            n_loop += Ak.shape[0]
-        modal = (modal_form(ad) if fm.settings.linear_modal
-                 and (act is None or n_loop > DENSE_MAX) else None)
-        setup_s += _time.perf_counter() - t0
-        cpu0 = _time.process_time()
-        t0 = _time.perf_counter()
-        if modal is not None and ctrl_m is not None:
-            X, F_c, S = step_modal_controlled(modal, bo0, bo1, off, x, ctrl_m, corr)
-        elif modal is not None:
-            X, F_c = step_modal(modal, bo0, bo1, off, x, corr)
-        else:
-            phi, g0, g1, nc = ad, bo0, bo1, 0
-            if act is not None:
-                nc = Ak.shape[0]
-                phi = np.block([[ad + bw0 @ Dk @ m_x, bw0 @ Ck], [Bk @ m_x, Ak]])
-                g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
-                g1 = np.vstack([bo1, np.zeros((nc, 16))])
-            Z, F_c = step_dense(phi, g0, g1, off, np.concatenate([x, np.zeros(nc)]),
-                                corr.padded(nc))
-            X, S = Z[:, :nx], Z[:, nx:]
-        if act is not None:
-            meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T
-            cmd_rec[1:] = S[:-1] @ Ck.T + meas @ Dk.T
-            controller.state = S[-1].copy()
-    if not fused:     # a valve or another controller: called at its samples
-        X = np.empty((n_steps + 1, nx))
-        X[0] = x
-    for c0 in range(0, n_steps if not fused else 0, CHUNK):
-        c1 = min(n_steps, c0 + CHUNK)
-        w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
-        for k in range(c0, c1):
-            f_c = corr.forces(corr.rows @ x, k)      # held over the step
-            F_c[k] = f_c
-            if k % ctrl_every == 0:
-                meas = m_x @ x + m_o @ off[k]
-                if valve:
-                    meas += m_e @ f_el
-                command = np.asarray(controller.step(meas), dtype=float)
-                if command.shape != (nd,):
-                    raise InputError(f"controller returned {command.shape} forces; expected "
-                                     f"({nd},): {', '.join(act.devices)}")
-                if valve:
-                    sv.set_demand(controller.demanded_coefficient)
-            cmd_rec[k + 1] = command
-            if valve:
-                c = sv.step()
-                coef_rec[k + 1] = c
-                s = SPLIT * c[pick]
-                # the held flange/rod forces first, so the valve sees the step's end state
-                z = ad @ x + w[k - c0] + be0 @ f_el + corr.cols @ f_c
-                # v_e = Ce x1 with x1 = z + Be1 S v_e  ->  (I - Ce Be1 S) v_e = Ce z
-                v_e = np.linalg.solve(np.eye(s.size) - ce_be1 * s, ce_x @ z)
-                f_el = s * v_e
-                x = z + be1 @ f_el
-            else:
-                x = ad @ x + w[k - c0] + bw0 @ command + corr.cols @ f_c
-            X[k + 1] = x
-        if not np.all(np.isfinite(x)):
-            raise SolverError(f"linearised run of the 3-D vehicle diverged by t = {c1 * h:.3f} s "
-                              "(unstable closed loop)")
+
+    def check(z: np.ndarray) -> bool:
+        # finite, and accelerations no rail vehicle reaches: else the loop has diverged
+        return bool(np.all(np.isfinite(z))
+                    and np.max(np.abs(Sa @ z[:nx])) < DIVERGED_ACCELERATION_MPS2)
+
+    try:
+        # a diverging loop overflows: no numpy warnings, the check makes it a SolverError
+        with np.errstate(over="ignore", invalid="ignore"):
+            if fused:
+                # passive, or a linear controller at every step: the sampled plant in modal
+                # coordinates (the controller beside it), else the dense sampled closed loop
+                ctrl_m = None
+                n_loop = nx
+                if act is not None:
+                    Ak, Bk, Ck, Dk = controller.matrices.linear_loop()
+                    ctrl_m = (Ak, Bk, Ck, Dk, m_x, m_o, bw0)
+                    n_loop += Ak.shape[0]
+                modal = (modal_form(ad) if fm.settings.linear_modal
+                         and (act is None or n_loop > DENSE_MAX) else None)
+                setup_s += _time.perf_counter() - t0
+                cpu0 = _time.process_time()
+                t0 = _time.perf_counter()
+                if modal is not None and ctrl_m is not None:
+                    X, F_c, S = step_modal_controlled(modal, bo0, bo1, off, x, ctrl_m, corr, m_c,
+                                                      check)
+                elif modal is not None:
+                    X, F_c = step_modal(modal, bo0, bo1, off, x, corr, check)
+                else:
+                    phi, g0, g1, nc = ad, bo0, bo1, 0
+                    if act is not None:
+                        nc = Ak.shape[0]
+                        phi = np.block([[ad + bw0 @ Dk @ m_x, bw0 @ Ck], [Bk @ m_x, Ak]])
+                        g0 = np.vstack([bo0 + bw0 @ Dk @ m_o, Bk @ m_o])
+                        g1 = np.vstack([bo1, np.zeros((nc, 16))])
+                    corr_loop = corr.padded(nc)
+                    if act is not None and np.any(m_c):
+                        # a held force f also enters the measurements (m_c f), so the controller's
+                        # update and the command see it within the same step
+                        corr_loop = dataclasses.replace(corr_loop, cols=corr_loop.cols + np.vstack(
+                            [bw0 @ Dk @ m_c, Bk @ m_c]))
+                    Z, F_c = step_dense(phi, g0, g1, off, np.concatenate([x, np.zeros(nc)]),
+                                        corr_loop, check)
+                    X, S = Z[:, :nx], Z[:, nx:]
+                if act is not None:
+                    meas = X[:-1] @ m_x.T + off[:-1] @ m_o.T + F_c[:-1] @ m_c.T
+                    cmd_rec[1:] = S[:-1] @ Ck.T + meas @ Dk.T
+                    controller.state = S[-1].copy()
+            if not fused:     # a valve or another controller: called at its samples
+                X = np.empty((n_steps + 1, nx))
+                X[0] = x
+            foh = corr.cols_end is not None        # first-order hold of the corrections (rods)
+            for c0 in range(0, n_steps if not fused else 0, CHUNK):
+                c1 = min(n_steps, c0 + CHUNK)
+                w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
+                for k in range(c0, c1):
+                    f_c = corr.forces(corr.rows @ x, k)      # the step's start value
+                    F_c[k] = f_c
+                    if k % ctrl_every == 0:
+                        meas = m_x @ x + m_o @ off[k] + m_c @ f_c
+                        if valve:
+                            meas += m_e @ f_el
+                        command = np.asarray(controller.step(meas), dtype=float)
+                        if command.shape != (nd,):
+                            raise InputError(f"controller returned {command.shape} forces; expected "
+                                             f"({nd},): {', '.join(act.devices)}")
+                        if valve:
+                            sv.set_demand(controller.demanded_coefficient)
+                    cmd_rec[k + 1] = command
+                    if valve:
+                        c = sv.step()
+                        coef_rec[k + 1] = c
+                        s = SPLIT * c[pick]
+                        # the flange/rod forces first, so the valve sees the step's end state
+                        z = ad @ x + w[k - c0] + be0 @ f_el + corr.cols @ f_c
+                        if foh:
+                            z += corr.cols_end @ (corr.forces(corr.rows @ z, k + 1) - f_c)
+                        # v_e = Ce x1 with x1 = z + Be1 S v_e  ->  (I - Ce Be1 S) v_e = Ce z
+                        v_e = np.linalg.solve(np.eye(s.size) - ce_be1 * s, ce_x @ z)
+                        f_el = s * v_e
+                        x = z + be1 @ f_el
+                    else:
+                        x = ad @ x + w[k - c0] + bw0 @ command + corr.cols @ f_c
+                        if foh:
+                            x += corr.cols_end @ (corr.forces(corr.rows @ x, k + 1) - f_c)
+                    X[k + 1] = x
+                if not check(x):
+                    raise Diverged(c1)
+    except Diverged as exc:
+        raise SolverError(f"linearised run of the 3-D vehicle diverged by t = "
+                          f"{exc.step * h:.3f} s (unstable closed loop: accelerations beyond "
+                          f"{DIVERGED_ACCELERATION_MPS2:g} m/s^2 or not finite)") from None
     wall = _time.perf_counter() - t0
     cpu = _time.process_time() - cpu0
-    if not np.all(np.isfinite(X)):
-        raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop)")
     if not fused:
         F_c[-1] = corr.forces(corr.rows @ X[-1], n_steps)
     F_fl = -F_c[:, :4] if fm.flanges.enabled else None      # stop force, positive on the left

@@ -225,6 +225,7 @@ class Rods:
     axis : unit axis at the static state, ``(n_r, 3)``
     length : length at the static state [m]
     stiffness : axial stiffness [N/m]
+    tension : axial force at the static state, ``k (L - L_0)`` (tension positive) [N]
     """
 
     names: tuple[str, ...]
@@ -232,6 +233,7 @@ class Rods:
     axis: np.ndarray
     length: np.ndarray
     stiffness: np.ndarray
+    tension: np.ndarray
 
 
 def rods(fm: FmbsVehicle, basis: np.ndarray, prefixes: tuple[str, ...]) -> Rods:
@@ -261,7 +263,8 @@ def rods(fm: FmbsVehicle, basis: np.ndarray, prefixes: tuple[str, ...]) -> Rods:
         sd.SetODE2Coordinates(q0, configuration=cur)
     length = np.linalg.norm(d0, axis=1)
     k = np.array([float(mbs.GetObjectParameter(o, "stiffness")) for o in objs])
-    return Rods(names, jd, d0 / length[:, None], length, k)
+    rest = np.array([float(mbs.GetObjectParameter(o, "referenceLength")) for o in objs])
+    return Rods(names, jd, d0 / length[:, None], length, k, k * (length - rest))
 
 
 def linearised_vehicle(fm: FmbsVehicle) -> LinearisedVehicle:
@@ -321,7 +324,7 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     r = lin.rods
     if not fm.settings.linear_rod_terms:        # the flange stops only
         r = dataclasses.replace(r, names=(), jd=np.zeros((0, n)), axis=np.zeros((0, 3)),
-                                length=np.zeros(0), stiffness=np.zeros(0))
+                                length=np.zeros(0), stiffness=np.zeros(0), tension=np.zeros(0))
     y_q = np.vstack([g_q, r.jd])
     Y = np.zeros((y_q.shape[0], nx))
     Y[:, :n] = y_q
@@ -329,7 +332,7 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     gen = np.hstack([g_q.T, r.jd.T])
     B = np.zeros((nx, gen.shape[1]))
     B[n:2 * n] = np.linalg.solve(lin.M, gen)
-    _, _, _, b = discretise_foh_zoh(A, np.zeros((nx, 0)), B, h)
+    _, _, b_end, b = discretise_foh_zoh(A, B, B, h)     # end-value FOH and ZOH columns
     if flanges.enabled:
         up, low = flanges.stop_positions(rails.y)
         g0 = rows @ lin.q_static                              # static contact-point offsets
@@ -337,5 +340,5 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     else:
         up = np.full((rails.y.shape[0], 4), np.inf)
         low, k_f = -up, 0.0
-    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness / (2.0 * r.length),
-                       B[n:2 * n])
+    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness, r.length, r.tension,
+                       B[n:2 * n], b_end if r.names else None)

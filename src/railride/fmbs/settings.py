@@ -55,11 +55,13 @@ class SolverSettings:
     linear_modal : the linearised run steps the sampled plant in modal coordinates
         (element-wise, :mod:`railride.fmbs.linear_loop`): passive runs, and controlled runs
         above 300 states of plant and controller; ``False``: always dense matrices
-    linear_rod_terms : the linearised run keeps the cubic term of the stiff rods' energy
-        (their ``s^2 / 2L`` length change and the geometric effect of their dynamic tension,
-        :mod:`railride.fmbs.linear_loop`); off by default: it brings the flexible car's
-        four-channel Wk RMS closer to the multibody run's but the rigid car's and the
-        controlled runs' device forces further (docs/speed.md)
+    linear_rod_terms : the linearised run keeps the stiff rods' (traction rods and links)
+        force beyond its linear part, exactly (their ``s^2 / 2L`` length change as their
+        ends move across them, and the rotation of their axial force), with the flange
+        stops entering by first-order hold (:mod:`railride.fmbs.linear_loop`); on by
+        default: without it the controlled runs' Wk RMS is 1-1.5 % from the multibody
+        run's (the controller removes the linear response, the geometric term stays);
+        ``False`` steps ~5-10x faster
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """
@@ -75,7 +77,7 @@ class SolverSettings:
     timers: bool = False
     vehicle_formulation: str = VEHICLE_FORMULATIONS[0]
     linear_modal: bool = True
-    linear_rod_terms: bool = False
+    linear_rod_terms: bool = True
 
     def __post_init__(self) -> None:
         from ..carbody_fe.ffrf import FORMULATIONS
