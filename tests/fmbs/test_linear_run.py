@@ -7,10 +7,10 @@ continuous solution, the modal stepping against the dense one, energy decay of t
 vehicle, the valve never pushing, a pulling contact flagged, and the Wk RMS at front /
 centre / rear against the multibody run on short runs: the 0.5 % bound on passive
 vertical-only runs and on the rigid car's semi-active valve run; the four-channel
-flexible runs (the stiff rods' geometric nonlinearity the linearisation drops) and the
-controlled runs (which amplify small plant differences) miss it and are held to bounds
-just above the deviations measured when the formulation was introduced
-(benchmarks/linear_run.py, docs/speed.md).
+flexible runs and the controlled runs (which amplify small plant differences) are held
+to bounds just above the deviations measured (benchmarks/linear_run.py, docs/speed.md).
+The stiff rods' force beyond its linear part and the controlled loop's timing have their
+own tests (test_linear_corrections.py).
 """
 
 from __future__ import annotations
@@ -271,31 +271,6 @@ def test_diverging_run_is_a_solver_error_not_overflowing_signals(vehicle, speed)
                         settings=_settings("linearised"))
 
 
-def test_rod_correction_is_the_cubic_term_of_the_spring_energy():
-    # the rods' end force kept by linear_rod_terms: the exact spring force minus its
-    # linear part, to third order in the end displacement d
-    from railride.fmbs.linear_loop import Corrections
-
-    k, length = 8e6, 0.35
-    axis = np.array([[-1.0, 0.0, 0.0], [0.0, 0.6, 0.8]])
-    c = Corrections(np.zeros((10, 1)), np.zeros((1, 10)), np.full((2, 4), 7e-3),
-                    np.full((2, 4), -7e-3), 1.4e7, axis, np.full(2, k / (2 * length)))
-    d = np.array([[1e-4, 2e-3, 3e-3], [2e-3, -1e-4, 1e-4]])
-    y = np.concatenate([[0.0, 8e-3, -9e-3, 0.0], d.ravel()])
-    f = c.forces(y, 1)
-    # flange: nothing inside the clearance, k_f times the excess against it outside
-    np.testing.assert_allclose(f[:4], [0.0, -1.4e7 * 1e-3, 1.4e7 * 2e-3, 0.0], atol=1e-6)
-
-    def force(a, di):          # exact force on end 1 of a spring k, length L along a
-        r = length * a + di
-        return -k * (np.linalg.norm(r) - length) * r / np.linalg.norm(r)
-
-    for i in range(2):
-        exact = force(axis[i], d[i]) + k * (axis[i] @ d[i]) * axis[i]   # minus linear part
-        np.testing.assert_allclose(f[4 + 3 * i:7 + 3 * i], exact,
-                                   atol=0.05 * np.abs(exact).max())
-
-
 def test_unknown_vehicle_formulation_is_refused():
     with pytest.raises(InputError, match="vehicle formulation"):
         SolverSettings(vehicle_formulation="modal")
@@ -315,20 +290,19 @@ def test_passive_vertical_wk_rms_equals_the_multibody_run(vehicle, basis, track,
 
 
 def test_passive_four_channel_wk_rms_near_the_multibody_run(vehicle, basis, track, speed):
-    # all four channels, flange contact included (16 % of the time on this track): the
-    # geometric nonlinearity of the stiff rods (s^2 / 2L) that the linearisation drops
-    # moves the flexible car's Wk RMS by up to 1.4 % (measured when introduced: -1.2 /
-    # -0.2 / -1.4 %); with the rods' cubic term kept, -0.2 / +0.3 / -0.7 %
+    # all four channels, flange contact included (16 % of the time on this track). The
+    # stiff rods' force beyond its linear part (their s^2 / 2L length change) kept, as by
+    # default: measured -0.15 / +0.26 / -0.74 %; dropped (linear rods): -1.2 / -0.2 / -1.4 %
     ref, r_ref = _wk(vehicle, basis, track, speed, "multibody")
     new, r = _wk(vehicle, basis, track, speed, "linearised")
     dev = _deviation(new, ref)
-    assert max(abs(d) for d in dev.values()) < 0.02, dev
-    rods = simulate_track(vehicle, track, speed, duration_s=2.0, lead_in_s=1.0,
-                          flexible=basis, settings=_settings("linearised",
-                                                              linear_rod_terms=True))
-    dev_rods = _deviation(ride_metrics(rods).rms_wk, ref)
-    assert max(abs(d) for d in dev_rods.values()) < 1e-2, dev_rods
-    assert max(abs(d) for d in dev_rods.values()) < max(abs(d) for d in dev.values())
+    assert max(abs(d) for d in dev.values()) < 1e-2, dev
+    linear = simulate_track(vehicle, track, speed, duration_s=2.0, lead_in_s=1.0,
+                            flexible=basis, settings=_settings("linearised",
+                                                                linear_rod_terms=False))
+    dev_linear = _deviation(ride_metrics(linear).rms_wk, ref)
+    assert max(abs(d) for d in dev_linear.values()) < 0.02, dev_linear
+    assert max(abs(d) for d in dev.values()) < max(abs(d) for d in dev_linear.values())
     # the flange contact is in the loop: same contact share as the multibody run
     assert r.metadata["flange_contact_share"] == pytest.approx(
         r_ref.metadata["flange_contact_share"], abs=0.02)
