@@ -8,10 +8,11 @@ beyond their linear part (:mod:`railride.fmbs.linear_system`), when kept, make a
 corrections enter with first-order hold instead: ``f`` linear over the step from its
 value at the start to its value on the predicted end state (the step with ``f`` held),
 ``z[k+1] = z* + B_1 (f(Y_c z*, k + 1) - f(Y_c z[k], k))`` with ``B_1`` the end value's
-FOH columns. A force held as a staircase excites the stiff mounts' fast modes at every
-step, which the exact discretisation keeps undamped (the multibody integrator damps them
-numerically); with the rods in a controlled loop that made the flexible car's Wk RMS
-25 % off at 1 ms steps, the first-order hold brings it within 1 %
+FOH columns. A force held as a staircase kicks the stiff mounts' fast modes at every
+step, which the exact discretisation keeps (the multibody integrator damps them
+numerically); with the rods' forces held, a controlled loop on the flexible car (the
+traction links act on the light bolsters) drifted far from the multibody run at 1 ms
+steps, and came close to it at 0.5 ms; with the first-order hold it is close at 1 ms
 (``benchmarks/fmbs.py``). The system is taken
 to modal coordinates (``Phi = V diag(lam) V^-1``, complex), so that a step is an
 element-wise product instead of a dense matrix product; without corrections a whole

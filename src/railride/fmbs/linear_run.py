@@ -20,14 +20,21 @@ device lag's forces. Over each step ``h``:
 
 Passive and force-actuator runs are the exact solution of the linear system for
 piecewise-linear rail inputs (``Ad = exp(A h)``, Van Loan's construction), with the flange
-stops (and, optionally, the rods' cubic term) as forces of the step's start held over the
-step (:mod:`railride.fmbs.linear_loop`). A :class:`railride.control.Controller` without a
+stops and the stiff rods' force beyond its linear part as forces of the state, entering
+by first-order hold over the step (only the flange stops: held; :mod:`railride.fmbs.
+linear_loop`). A :class:`railride.control.Controller` without a
 semi-active law sampled at every step is stepped beside the plant from its matrices (the
 same linear update as its ``step``; its ``state`` is left at the end of the run); any other
 controller is called through ``step`` as the multibody run calls it. Controller
 timing is that of the multibody run (:mod:`railride.fmbs.control_hook`): at sample ``t_k``
 the controller gets the measurements of the state at ``t_k`` (accelerations with their
-feed-through of the rail offsets and device forces) and its command acts from ``t_k``.
+feed-through of the rail offsets, the device forces and the flange and rod forces of that
+state) and its command acts from ``t_k``. A diverging loop (non-finite states or
+accelerations beyond :data:`DIVERGED_ACCELERATION_MPS2`, checked every 2000 steps) ends
+the run with a :class:`~railride.errors.SolverError`, without numpy overflow warnings.
+
+(One module above 400 lines: the setup, the three loops and the result share the dozen
+matrices of the sampled system.)
 """
 
 from __future__ import annotations

@@ -24,15 +24,17 @@ Exudyn system at the static equilibrium on the rails at t = 0:
   multibody run.
 
 Kept nonlinear (forces evaluated each step, :mod:`railride.fmbs.linear_loop`): the flange
-stops (dead band) and, optionally (``SolverSettings.linear_rod_terms``), the cubic term of
-the stiff rods' energy: a traction rod of length ``L`` whose ends move across it by a
-stroke ``s`` lengthens by ``s^2 / 2L``, a force of hundreds of newtons on a few-millimetre
-stroke (linearised, it takes a four-channel run of the flexible car about 1 % from the
-multibody Wk RMS, as :mod:`railride.fmbs.linear_suspension` found). Left out (the price of
-the formulation): the rest of the change of the geometry with the motion (rotations of a
-few mrad; the second-order roll term of the contact), the quadratic velocity terms of the
-flexible body (as in the constant-mass formulation) and loss of contact (the linear
-contact never lifts: the run warns when a normal force goes negative).
+stops (dead band) and (``SolverSettings.linear_rod_terms``, on by default) the stiff rods'
+force beyond its linear part, exactly: a traction rod or link of length ``L`` whose ends
+move across it by a stroke ``s`` lengthens by ``s^2 / 2L``, at its stiffness a force of a
+few hundred newtons to 2 kN. With active control the controller removes most of the
+linear response and this term is much of what is left: dropped, it takes the controlled
+runs' Wk RMS 1-4 % from the multibody run's (the tests, ``benchmarks/fmbs.py``). Left out
+(the price of the formulation): the rest of the change of the geometry with the motion
+(rotations of a few mrad; the second-order roll term of the contact; the devices' and
+dampers' change of direction), the velocity-product terms of the sensors' accelerations
+and of the flexible body (as in the constant-mass formulation) and loss of contact (the
+linear contact never lifts: the run warns when a normal force goes negative).
 """
 
 from __future__ import annotations
