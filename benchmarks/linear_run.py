@@ -5,12 +5,13 @@ analysed after a 1 s lead-in, 1 ms step) and, with ``--validation``, on the vali
 track with its H-infinity active-secondary design (as benchmarks/fmbs.py, 5 s after 2 s):
 
 * Wk RMS deviation (front / centre / rear) of the linearised run from the multibody run
-  (constant-mass FE car body or rigid): passive vertical-only and four-channel, with and
-  without the rods' cubic term (``linear_rod_terms``), LQG active secondary, semi-active
+  (constant-mass FE car body or rigid): passive vertical-only and four-channel, with the
+  stiff rods' force beyond its linear part (the default) and with the rods linear
+  (``linear_rod_terms=False``, ``+rods-linear``), LQG active secondary, semi-active
   valve (LQG, valve mode), and the RMS device force of the controlled runs;
 * the semi-active valve's non-dissipative fraction and coefficient range;
-* ``--validation``: the same deviation for the H-infinity design (also with the rods'
-  term at 1 ms), and both formulations
+* ``--validation``: the same deviation for the H-infinity design (also with the rods
+  linear at 1 ms), and both formulations
   at half the step (0.5 ms, the controller still at 1 kHz): how much of the deviation is
   the step (the linearised run is exact in the step; the multibody run is not).
 
@@ -69,7 +70,7 @@ def short_runs(vehicle, basis) -> dict:
     track = Irregularity.from_spectrum("fra5", length_m=200.0, seed_or_rng=3)
     mb = SolverSettings(step_s=1e-3)
     lin = SolverSettings(step_s=1e-3, vehicle_formulation="linearised")
-    rods = SolverSettings(step_s=1e-3, vehicle_formulation="linearised", linear_rod_terms=True)
+    rods = SolverSettings(step_s=1e-3, vehicle_formulation="linearised", linear_rod_terms=False)
     out: dict = {}
     cases = {"passive_vertical": (None, ("vertical",)), "passive_four_channels": (None, None)}
     lqg = design_lqg(ControlPlant.from_vehicle(vehicle, "active-secondary"), 1.0, 1000.0)
@@ -80,20 +81,21 @@ def short_runs(vehicle, basis) -> dict:
     for body_name, body in (("rigid", False), ("flexible", basis)):
         for name, (ctrl, channels) in cases.items():
             res = {}
-            for form, st in (("multibody", mb), ("linearised", lin), ("linearised+rods", rods)):
+            for form, st in (("multibody", mb), ("linearised", lin),
+                             ("linearised+rods-linear", rods)):
                 act = None if ctrl is None else ActuatorInput(Controller(ctrl), "secondary")
                 res[form] = _summary(_run(vehicle, track, body, st, act, channels))
             entry = {"multibody": res["multibody"], "linearised": res["linearised"],
-                     "linearised+rods": res["linearised+rods"],
+                     "linearised+rods-linear": res["linearised+rods-linear"],
                      "rms_wk_deviation": _deviation(res["linearised"], res["multibody"]),
-                     "rms_wk_deviation_rods": _deviation(res["linearised+rods"],
+                     "rms_wk_deviation_rods_linear": _deviation(res["linearised+rods-linear"],
                                                          res["multibody"])}
             if "rms_force_n" in res["multibody"]:
                 entry["rms_force_deviation"] = {
                     d: res["linearised"]["rms_force_n"][d] / f - 1.0
                     for d, f in res["multibody"]["rms_force_n"].items()}
-                entry["rms_force_deviation_rods"] = {
-                    d: res["linearised+rods"]["rms_force_n"][d] / f - 1.0
+                entry["rms_force_deviation_rods_linear"] = {
+                    d: res["linearised+rods-linear"]["rms_force_n"][d] / f - 1.0
                     for d, f in res["multibody"]["rms_force_n"].items()}
             out[f"{body_name}_{name}"] = entry
             print(f"{body_name}_{name}", json.dumps(entry["rms_wk_deviation"]), file=sys.stderr)
@@ -113,7 +115,7 @@ def validation_case() -> dict:
         vehicle, cfg, basis, ctrl, track, wi, cases = bench.setup(args)
         forms = [("multibody", {}), ("linearised", {})]
         if step == 1e-3:
-            forms.append(("linearised+rods", {"linear_rod_terms": True}))
+            forms.append(("linearised+rods-linear", {"linear_rod_terms": False}))
         for form, extra in forms:
             st = SolverSettings(step_s=step, vehicle_formulation=form.split("+")[0], **extra)
             with warnings.catch_warnings():
