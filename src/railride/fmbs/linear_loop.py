@@ -97,12 +97,18 @@ class Corrections:
         t0 = np.zeros(n_r) if self.tension is None else np.asarray(self.tension, float)
         length = np.asarray(self.length, float).reshape(n_r)
         k = np.asarray(self.stiffness, float).reshape(n_r)
+        t0_l = t0 / np.where(length > 0, length, 1.0)
+        rest = length - t0 / np.where(k > 0, k, 1.0)
+        # rod_forces = r c_r + a (T0 + (k - T0 / L) (a . d)) + (T0 / L) d with
+        # c_r = k (L0 / |r| - 1): precomputed per rod (the step loop calls it twice)
+        object.__setattr__(self, "_n_r", n_r)
+        object.__setattr__(self, "_ends", (length[:, None] * self.axis).ravel())
+        object.__setattr__(self, "_k", k)
+        object.__setattr__(self, "_k_rest", k * rest)
         object.__setattr__(self, "_t0", t0)
-        object.__setattr__(self, "_k", k[:, None])
-        object.__setattr__(self, "_len", length[:, None])
-        object.__setattr__(self, "_rest", (length - t0 / np.where(k > 0, k, 1.0))[:, None])
-        object.__setattr__(self, "_ends", length[:, None] * self.axis)
-        object.__setattr__(self, "_t0_over_l", (t0 / np.where(length > 0, length, 1.0))[:, None])
+        object.__setattr__(self, "_k_t0_l", k - t0_l)
+        object.__setattr__(self, "_t0_l", np.repeat(t0_l, 3))
+        object.__setattr__(self, "_axis_flat", self.axis.ravel())
 
     def rod_forces(self, d: np.ndarray) -> np.ndarray:
         """The rods' end forces beyond the linearisation for the end displacements ``d``
@@ -117,12 +123,22 @@ class Corrections:
         transverse part: the cubic term alone takes a controlled run further from the
         multibody one than dropping the rods' nonlinearity altogether.
         """
-        a = self.axis
+        return self._rods(np.ravel(d)).reshape(-1, 3)
+
+    def _rods(self, d: np.ndarray) -> np.ndarray:
+        """:meth:`rod_forces` on the flat ``(3 n_r,)`` end displacements (fewest operations:
+        the stepping calls it twice a step)."""
+        n_r = self._n_r
         r = self._ends + d
-        nr = np.sqrt(np.einsum("ij,ij->i", r, r))[:, None]
-        ad = np.einsum("ij,ij->i", a, d)[:, None]
-        exact = -self._k * (nr - self._rest) * (r / nr)
-        return exact + self._t0[:, None] * a + self._k * ad * a + self._t0_over_l * (d - ad * a)
+        rr = r * r
+        ad = self._axis_flat * d
+        nr = np.sqrt(rr.reshape(n_r, 3).sum(axis=1))
+        c_r = self._k_rest / nr - self._k
+        c_a = self._t0 + self._k_t0_l * ad.reshape(n_r, 3).sum(axis=1)
+        out = (r.reshape(n_r, 3) * c_r[:, None]).ravel()
+        out += (self.axis * c_a[:, None]).ravel()
+        out += self._t0_l * d
+        return out
 
     def forces(self, y: np.ndarray, k: int) -> np.ndarray:
         """Forces for the readings ``y = Y z`` at step ``k``: the flange forces (positive on
@@ -132,7 +148,7 @@ class Corrections:
         g = y[:4]
         out[:4] = self.k_f * (np.minimum(np.maximum(g, self.low[k]), self.up[k]) - g)
         if y.size > 4:
-            out[4:] = self.rod_forces(y[4:].reshape(-1, 3)).ravel()
+            out[4:] = self._rods(y[4:])
         return out
 
 
