@@ -303,8 +303,8 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                             meas += m_e @ f_el
                         command = np.asarray(controller.step(meas), dtype=float)
                         if command.shape != (nd,):
-                            raise InputError(f"controller returned {command.shape} forces; expected "
-                                             f"({nd},): {', '.join(act.devices)}")
+                            raise InputError(f"controller returned {command.shape} forces; "
+                                             f"expected ({nd},): {', '.join(act.devices)}")
                         if valve:
                             sv.set_demand(controller.demanded_coefficient)
                     cmd_rec[k + 1] = command
