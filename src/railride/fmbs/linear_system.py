@@ -24,15 +24,17 @@ Exudyn system at the static equilibrium on the rails at t = 0:
   multibody run.
 
 Kept nonlinear (forces evaluated each step, :mod:`railride.fmbs.linear_loop`): the flange
-stops (dead band) and, optionally (``SolverSettings.linear_rod_terms``), the cubic term of
-the stiff rods' energy: a traction rod of length ``L`` whose ends move across it by a
-stroke ``s`` lengthens by ``s^2 / 2L``, a force of hundreds of newtons on a few-millimetre
-stroke (linearised, it takes a four-channel run of the flexible car about 1 % from the
-multibody Wk RMS, as :mod:`railride.fmbs.linear_suspension` found). Left out (the price of
-the formulation): the rest of the change of the geometry with the motion (rotations of a
-few mrad; the second-order roll term of the contact), the quadratic velocity terms of the
-flexible body (as in the constant-mass formulation) and loss of contact (the linear
-contact never lifts: the run warns when a normal force goes negative).
+stops (dead band) and (``SolverSettings.linear_rod_terms``, on by default) the stiff rods'
+force beyond its linear part, exactly: a traction rod or link of length ``L`` whose ends
+move across it by a stroke ``s`` lengthens by ``s^2 / 2L``, at its stiffness a force of a
+few hundred newtons to 2 kN. With active control the controller removes most of the
+linear response and this term is much of what is left: dropped, it takes the controlled
+runs' Wk RMS 1-4 % from the multibody run's (the tests, ``benchmarks/fmbs.py``). Left out
+(the price of the formulation): the rest of the change of the geometry with the motion
+(rotations of a few mrad; the second-order roll term of the contact; the devices' and
+dampers' change of direction), the velocity-product terms of the sensors' accelerations
+and of the flexible body (as in the constant-mass formulation) and loss of contact (the
+linear contact never lifts: the run warns when a normal force goes negative).
 """
 
 from __future__ import annotations
@@ -225,6 +227,7 @@ class Rods:
     axis : unit axis at the static state, ``(n_r, 3)``
     length : length at the static state [m]
     stiffness : axial stiffness [N/m]
+    tension : axial force at the static state, ``k (L - L_0)`` (tension positive) [N]
     """
 
     names: tuple[str, ...]
@@ -232,6 +235,7 @@ class Rods:
     axis: np.ndarray
     length: np.ndarray
     stiffness: np.ndarray
+    tension: np.ndarray
 
 
 def rods(fm: FmbsVehicle, basis: np.ndarray, prefixes: tuple[str, ...]) -> Rods:
@@ -261,7 +265,8 @@ def rods(fm: FmbsVehicle, basis: np.ndarray, prefixes: tuple[str, ...]) -> Rods:
         sd.SetODE2Coordinates(q0, configuration=cur)
     length = np.linalg.norm(d0, axis=1)
     k = np.array([float(mbs.GetObjectParameter(o, "stiffness")) for o in objs])
-    return Rods(names, jd, d0 / length[:, None], length, k)
+    rest = np.array([float(mbs.GetObjectParameter(o, "referenceLength")) for o in objs])
+    return Rods(names, jd, d0 / length[:, None], length, k, k * (length - rest))
 
 
 def linearised_vehicle(fm: FmbsVehicle) -> LinearisedVehicle:
@@ -335,7 +340,7 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     r = lin.rods
     if not fm.settings.linear_rod_terms:        # the flange stops only
         r = dataclasses.replace(r, names=(), jd=np.zeros((0, n)), axis=np.zeros((0, 3)),
-                                length=np.zeros(0), stiffness=np.zeros(0))
+                                length=np.zeros(0), stiffness=np.zeros(0), tension=np.zeros(0))
     y_q = np.vstack([g_q, r.jd])
     Y = np.zeros((y_q.shape[0], nx))
     Y[:, :n] = y_q
@@ -343,7 +348,7 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     gen = np.hstack([g_q.T, r.jd.T])
     B = np.zeros((nx, gen.shape[1]))
     B[n:2 * n] = np.linalg.solve(lin.M, gen)
-    _, _, _, b = discretise_foh_zoh(A, np.zeros((nx, 0)), B, h)
+    _, _, b_end, b = discretise_foh_zoh(A, B, B, h)     # end-value FOH and ZOH columns
     if flanges.enabled:
         up, low = flanges.stop_positions(rails.y)
         g0 = rows @ lin.q_static                              # static contact-point offsets
@@ -351,5 +356,5 @@ def corrections(fm: FmbsVehicle, lin: LinearisedVehicle, rails, nx: int, A: np.n
     else:
         up = np.full((rails.y.shape[0], 4), np.inf)
         low, k_f = -up, 0.0
-    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness / (2.0 * r.length),
-                       B[n:2 * n])
+    return Corrections(Y, b, up, low, k_f, r.axis, r.stiffness, r.length, r.tension,
+                       B[n:2 * n], b_end if r.names else None)
