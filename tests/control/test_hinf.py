@@ -354,18 +354,35 @@ def test_truncated_controller_unstable_when_sampled_falls_back_to_full_order(mon
     assert c.info["peak"] <= c.info["gamma"] * (1 + 1e-3)
 
 
-def test_a_failing_norm_computation_is_a_failed_trial(monkeypatch):
-    """slycot's ab13dd can fail to converge on a large closed loop: that trial is FAILED
-    (retried or skipped by the bisection), never a crash of the design."""
+def test_a_failing_norm_computation_is_retried_then_a_failed_trial(monkeypatch):
+    """slycot's ab13dd can fail to converge on a large closed loop: it is retried on the
+    balanced realisation (same norm), and if every attempt fails the result is nan, which
+    the bisection treats as a failed trial, never a crash of the design."""
+    import slycot
     from slycot.exceptions import SlycotArithmeticError
 
     from railride.control import hinf_search
 
+    sys = ct.ss([[-1.0, 50.0], [0.0, -2.0]], [[0.0], [1e3]], [[1e-3, 0.0]], [[0.0]])
+    exact = hinf_search.hinf_norm(sys)
+    grid = float(np.max(np.abs(sys(1j * np.logspace(-3, 3, 20001)))))   # badly scaled
+    assert exact == pytest.approx(grid, rel=1e-3)
+    real, calls = slycot.ab13dd, []
+
+    def flaky(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 1:
+            raise SlycotArithmeticError("QR did not converge", 1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(slycot, "ab13dd", flaky)
+    assert hinf_search.hinf_norm(sys) == pytest.approx(exact, rel=1e-6) and len(calls) == 2
+
     def broken(*args, **kwargs):
         raise SlycotArithmeticError("QR did not converge", 1)
 
-    monkeypatch.setattr(hinf_search.ct, "norm", broken)
-    assert math.isnan(hinf_search.hinf_norm(ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])))
+    monkeypatch.setattr(slycot, "ab13dd", broken)
+    assert math.isnan(hinf_search.hinf_norm(sys))
 
 
 def test_worker_errors_reach_the_parent_readable():

@@ -96,18 +96,35 @@ def peak_gain(cl: ct.StateSpace) -> tuple[float, float]:
 
 
 def hinf_norm(cl: ct.StateSpace, tol: float = 1e-4) -> float:
-    """H-infinity norm of a stable system (python-control ``norm``, slycot ``ab13dd``),
-    to relative accuracy ``tol`` (the checks compare it with gamma (1 + 1e-3)).
+    """H-infinity norm of a stable system (slycot ``ab13dd``, as python-control's
+    ``norm``), to relative accuracy ``tol`` (the checks compare it with gamma (1 + 1e-3)).
 
-    ``nan`` where ``ab13dd`` fails (its QR/QZ iteration can fail to converge on a
-    closed loop of about 150 states): the caller treats the trial as failed, not as a
-    crash of the whole design."""
+    ``ab13dd``'s QR/QZ iteration can fail to converge on a closed loop of about 150 states
+    (seen on the beam model's active-secondary design at SF 1, depending on round-off).
+    Then it is tried again on the realisation balanced by ``scipy.linalg.matrix_balance``
+    (the same system), and without ``ab13dd``'s own scaling; ``nan`` if every attempt
+    fails, and the caller treats the trial as failed rather than crashing the design.
+    """
+    from scipy.linalg import matrix_balance
+    from slycot import ab13dd
     from slycot.exceptions import SlycotError
 
-    try:
-        return float(ct.norm(cl, p="inf", tol=tol))
-    except (SlycotError, ArithmeticError, np.linalg.LinAlgError):
-        return math.nan
+    a, b, c, d = (np.asarray(M, dtype=float) for M in (cl.A, cl.B, cl.C, cl.D))
+    n, m, p = a.shape[0], b.shape[1], c.shape[0]
+    if n == 0:
+        return float(np.linalg.svd(d, compute_uv=False)[0])
+    if not cl.isctime():
+        raise ValueError("hinf_norm: expected a continuous-time system")
+    a_bal, (scale, _) = matrix_balance(a, permute=False, separate=True)
+    balanced = (a_bal, b / scale[:, None], c * scale[None, :])   # D^-1 A D, D^-1 B, C D
+    jobd = "Z" if not np.any(d) else "D"
+    for (aa, bb, cc), equil in (((a, b, c), "S"), (balanced, "S"), (balanced, "N")):
+        try:
+            gpeak, _ = ab13dd("C", "I", equil, jobd, n, m, p, aa, np.eye(n), bb, cc, d, tol)
+            return float(gpeak)
+        except (SlycotError, ArithmeticError, np.linalg.LinAlgError):
+            continue
+    return math.nan
 
 
 @dataclass(frozen=True)
