@@ -43,7 +43,15 @@ HISTORY_FS_HZ = 200.0      # stored time histories (figures) are decimated to th
 
 
 class ValidationRunner(Runner):
-    """Designs and runs of the validation's cases (no state: each case says everything)."""
+    """Designs and runs of the validation's cases (no state: each case says everything).
+
+    One BLAS thread per worker: the matrices are a few hundred rows, and two workers with
+    two threads each on two cores made one case's stability evidence 6 times slower
+    (``benchmarks/stability_threads.py``: 2.4 s against 14.7 s); the results differ at
+    round-off only (the growth rate of the marginal rolling poles, about 1e-7 1/s).
+    """
+
+    blas_threads = 1
 
     def design(self, keys: Sequence[DesignKey]) -> list[Any]:
         out: list[Any] = []
