@@ -89,3 +89,39 @@ def test_track_file_too_short(tmp_path, capsys):
     assert main(["ninedof", "--track-file", str(p), "--duration-s", "10"]) == 2
     err = capsys.readouterr().err
     assert "short.csv" in err or "long" in err
+
+
+def test_warnings_print_as_one_line(monkeypatch, capsys):
+    """A warning raised inside any subcommand prints as one line, no source line."""
+    import warnings
+
+    import railride.cli as cli
+
+    def warn_and_succeed(args):
+        warnings.warn("the run left the contact model's validity\nsecond line", UserWarning)
+        return 0
+
+    parser = cli.build_parser()
+    args = parser.parse_args(["vehicle", "show"])
+    monkeypatch.setattr(cli, "build_parser", lambda: _Fixed(parser, args, warn_and_succeed))
+    import sys
+
+    with warnings.catch_warnings():   # Python's own printing (pytest records otherwise)
+        warnings.simplefilter("always")
+        warnings.showwarning = lambda m, c, f, n, file=None, line=None: sys.stderr.write(
+            warnings.formatwarning(m, c, f, n, line))
+        assert cli.main(["vehicle", "show"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["railride: warning: the run left the contact model's validity"]
+    assert warnings.formatwarning is not cli._one_line      # restored afterwards
+
+
+class _Fixed:
+    """A parser stand-in that returns fixed arguments with another ``run``."""
+
+    def __init__(self, parser, args, run):
+        self.args = args
+        self.args.run = run
+
+    def parse_args(self, argv):
+        return self.args

@@ -2,13 +2,15 @@
 
 Errors (:mod:`railride.errors`) print one line to stderr and exit with their status (2 for
 a user mistake, 3 for a failed controller design, 4 for a solver that did not converge),
-never a traceback.
+never a traceback. Warnings print one line each (``railride: warning: ...``), also from
+the worker processes of a study or validation (they inherit the format).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from typing import Sequence
 
 from .. import __version__
@@ -44,6 +46,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``railride`` console script; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    default_format = warnings.formatwarning
+    warnings.formatwarning = _one_line
     try:
         return int(args.run(args) or 0)
     except RailrideError as exc:   # input 2, design 3, solver 4 (railride.errors)
@@ -52,6 +56,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("railride: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.formatwarning = default_format
+
+
+def _one_line(message, category, filename, lineno, line=None) -> str:
+    """A warning as one line, without the source line Python adds."""
+    return f"railride: warning: {str(message).splitlines()[0] if str(message) else message}\n"
 
 
 if __name__ == "__main__":  # pragma: no cover
