@@ -20,10 +20,18 @@ Eq. (9)")
     and 29 kN s/m per wheelset for the built-in car, inside ``[d_min, d_max]`` = [5, 100]
     kN s/m). The controller's reference force is that damper's force plus the design's
     correction, ``r = c0 v_rel + K(a)``, and the clipping law acts on ``r``. With the
-    correction at zero the device is exactly the passive damper (no clipping: ``c0`` lies in
-    the valve's range), so the clipping only ever cuts the correction, never the damping
-    the rigid modes need. The design model is the same vehicle the passive comparison runs
-    on, with the same weights and SF rule as every other scheme.
+    correction at zero the device is the passive damper (no clipping: ``c0`` lies in the
+    valve's range), so the clipping only ever cuts the correction, never the damping the
+    rigid modes need. Exactly so in the 9-DOF model and the 3-D primary stage; in the 3-D
+    secondary stage the per-bogie damping is the passive one but sits 5 kN s/m more on each
+    damper connector and 5 kN s/m less on each air spring (the seed's residual damping
+    rule), about 4 % more roll damping. The design model is the same vehicle the passive
+    comparison runs on, with the same weights and SF rule as every other scheme. The rule
+    assumes the valve device (lag on the coefficient): with the seed's force lag the
+    nominal damper's force would be sampled and lagged too (refused by the study).
+
+    A robustness variant (suspension +-20 %) keeps the design's ``c0``: its passive
+    dampers are scaled, the semi-active device is not.
 
 Implementation: :func:`about_nominal_damper` turns a design ``K`` made on the plant with
 ``c0`` into a controller of the residual plant that also reads the device velocities,

@@ -29,7 +29,8 @@ force beyond its linear part, exactly: a traction rod or link of length ``L`` wh
 move across it by a stroke ``s`` lengthens by ``s^2 / 2L``, at its stiffness a force of a
 few hundred newtons to 2 kN. With active control the controller removes most of the
 linear response and this term is much of what is left: dropped, it takes the controlled
-runs' Wk RMS 1-4 % from the multibody run's (the tests, ``benchmarks/fmbs.py``). Left out
+runs' Wk RMS up to 4 % from the multibody run's on the tests' short runs (up to 0.6 % on
+the 10 s runs of ``benchmarks/fmbs.py``). Left out
 (the price of the formulation): the rest of the change of the geometry with the motion
 (rotations of a few mrad; the second-order roll term of the contact; the devices' and
 dampers' change of direction), the velocity-product terms of the sensors' accelerations

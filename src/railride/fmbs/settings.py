@@ -59,9 +59,10 @@ class SolverSettings:
         force beyond its linear part, exactly (their ``s^2 / 2L`` length change as their
         ends move across them, and the rotation of their axial force), with the flange
         stops entering by first-order hold (:mod:`railride.fmbs.linear_loop`); on by
-        default: without it the controlled runs' Wk RMS is 1-1.5 % from the multibody
-        run's (the controller removes the linear response, the geometric term stays);
-        ``False`` steps ~5-10x faster
+        default: without it the controlled runs' Wk RMS is up to 0.6 % from the multibody
+        run's on the 10 s benchmark and up to 4 % on the tests' short runs (the controller
+        removes the linear response, the geometric term stays); ``False`` steps 3-4 times
+        faster with a controller and 5-8 times without (docs/speed.md)
     timers : collect Exudyn's solver timers (the breakdown in ``metadata["solver_statistics"]``;
         off by default, each timer call costs a little)
     """

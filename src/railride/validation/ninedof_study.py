@@ -118,6 +118,10 @@ class StudyConfig:
         if self.carbody not in ("beam", "fe"):
             raise InputError(f"car body {self.carbody!r}: expected beam or fe")
         check_semi_active_design(self.semi_active_design)
+        if self.semi_active_design == "about-passive" and self.semi_active_lag == "force":
+            raise InputError("semi-active design about-passive needs the valve device "
+                             "(semi-active lag coefficient): with the force lag the nominal "
+                             "damper's force would be sampled and lagged too")
         if self.semi_active_lag not in ("coefficient", "force"):
             raise InputError(f"semi-active lag {self.semi_active_lag!r}: expected coefficient "
                              "or force")

@@ -217,8 +217,15 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
                                      ctrl.dt_s, c0) if c0 else v3.plant)
     three_d = _loop(("3-D", v3.key, c0, controller_digest(loop_ctrl)), lambda: loop_stability(
         plant_3d, loop_ctrl, "3-D linearised" + with_c0, v3.label))
-    if design_model == "3d":   # the reduced linearised 3-D vehicle (residual damping only)
-        cp, dkey, design_ctrl, with_c0 = v3.reduced, ("3d",) + v3.key, ctrl, ""
+    if design_model == "3d" and not c0:   # the reduced linearised 3-D vehicle
+        cp, dkey, design_ctrl = v3.reduced, ("3d",) + v3.key, ctrl
+    elif design_model == "3d":   # ... of the vehicle with c0, as make_design reduces it
+        from ..fmbs.design_plant import reduced_plant_3d
+
+        cp = LOOPS.get(("reduced c0", v3.key, c0), lambda: reduced_plant_3d(
+            with_damper(vehicle, stage, c0), f"active-{stage}", speed_ms, flexible,
+            settings))
+        dkey, design_ctrl = ("3d c0", c0) + v3.key, loop_ctrl
     else:
         cp = ControlPlant.from_vehicle(with_damper(vehicle, stage, c0) if c0 else vehicle,
                                        f"active-{stage}", carbody=design_model)
