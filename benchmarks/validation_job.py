@@ -229,15 +229,7 @@ def main() -> None:
     over = dict(vehicle_formulation="linearised", duration_s=args.duration_s, workers=1)
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)
     vehicle = load_vehicle()
-    setup = work.ValidationSetup(
-        work.TrackSpec("fra5", 1, (1.0, 150.0)), lead_in_s=cfg.lead_in_s,
-        duration_s=cfg.duration_s, fs_hz=cfg.fs_hz, fmbs_step_s=cfg.fmbs_step_s,
-        flexible=cfg.flexible, design_speed_kmh=cfg.speed_kmh,
-        actuator_f_high_hz=cfg.actuator_f_high_hz,
-        actuator_level_per_n=cfg.actuator_level_per_n, design_model=cfg.design_carbody,
-        carbody_formulation=cfg.carbody_formulation,
-        suspension_formulation=cfg.suspension_formulation,
-        vehicle_formulation=cfg.vehicle_formulation)
+    setup = cfg.setup({"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]})
     from railride.carbody_fe import modal_basis
 
     t0 = time.perf_counter()

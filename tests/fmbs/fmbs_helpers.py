@@ -113,3 +113,16 @@ def short_run_wk(vehicle, flexible, track, speed_ms, settings, actuators=None):
     r = simulate_track(vehicle, track, speed_ms, duration_s=2.0, lead_in_s=1.0,
                        flexible=flexible, actuators=actuators, settings=settings)
     return ride_metrics(r).rms_wk, r
+
+
+class Runaway:
+    """A user controller (two devices) whose force grows tenfold every 20 ms, whatever it
+    measures, sampled every ``dt_s`` [s]."""
+
+    def __init__(self, dt_s: float) -> None:
+        self.dt_s = float(dt_s)
+        self.force = 1.0
+
+    def step(self, measurements):
+        self.force *= 10.0 ** (self.dt_s / 0.02)
+        return np.array([self.force, self.force])

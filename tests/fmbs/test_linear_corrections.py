@@ -20,7 +20,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fmbs_helpers import harmonic_inputs
+from fmbs_helpers import Runaway, harmonic_inputs
 
 from railride.comfort.ride import ride_metrics
 from railride.control import ControlPlant, Controller, design_lqg
@@ -191,19 +191,6 @@ def test_controlled_rigid_car_wk_rms_near_the_multibody_run(vehicle, track, spee
     assert all(abs(d) < 7.5e-3 for d in dev.values()), dev
 
 
-class _Runaway:
-    """A user controller whose force grows tenfold every 20 ms, whatever it measures."""
-
-    dt_s = STEP
-
-    def __init__(self):
-        self.force = 1.0
-
-    def step(self, measurements):
-        self.force *= 10.0 ** (STEP / 0.02)
-        return np.array([self.force, self.force])
-
-
 def test_diverging_runs_are_a_solver_error_without_numpy_warnings(vehicle, speed):
     # an unstable loop (a user controller called at its samples; a linear controller with
     # its feedback reversed, stepped with the plant) ends the run with the SolverError of
@@ -212,7 +199,7 @@ def test_diverging_runs_are_a_solver_error_without_numpy_warnings(vehicle, speed
     m = design_lqg(plant, 1.0, 1.0 / STEP)
     reversed_ = Controller(dataclasses.replace(m, C=-50.0 * m.C, Dy=-50.0 * m.Dy))
     wi = harmonic_inputs(vehicle, speed, 2.0, 0.001, 6.0, STEP)
-    for ctrl in (_Runaway(), reversed_):
+    for ctrl in (Runaway(STEP), reversed_):
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             with pytest.raises(SolverError, match="diverged by t") as exc:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fmbs_helpers import harmonic_inputs
+from fmbs_helpers import Runaway, harmonic_inputs
 from scipy.linalg import expm
 
 from railride.comfort.ride import ride_metrics
@@ -245,19 +245,6 @@ def test_pulling_contact_is_flagged(vehicle, speed):
     assert r.metadata["contact"]["lost"]
 
 
-class _Runaway:
-    """A user controller whose force grows tenfold every 20 ms, whatever it measures."""
-
-    dt_s = STEP
-
-    def __init__(self):
-        self.force = 1.0
-
-    def step(self, measurements):
-        self.force *= 10.0 ** (STEP / 0.02)
-        return np.array([self.force, self.force])
-
-
 def test_diverging_run_is_a_solver_error_not_overflowing_signals(vehicle, speed):
     # what a multibody run reports as a failed time integration: signals of a run that has
     # grown beyond any physical motion end the linearised run with a SolverError, so a
@@ -267,7 +254,8 @@ def test_diverging_run_is_a_solver_error_not_overflowing_signals(vehicle, speed)
 
     wi = harmonic_inputs(vehicle, speed, 2.0, 0.001, 3.0, STEP)
     with pytest.raises(SolverError, match="diverged"):
-        simulate_inputs(vehicle, wi, lead_in_s=0.5, actuators=ActuatorInput(_Runaway(), "secondary"),
+        simulate_inputs(vehicle, wi, lead_in_s=0.5,
+                        actuators=ActuatorInput(Runaway(STEP), "secondary"),
                         settings=_settings("linearised"))
 
 

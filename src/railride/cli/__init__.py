@@ -62,7 +62,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _one_line(message, category, filename, lineno, line=None) -> str:
     """A warning as one line, without the source line Python adds."""
-    return f"railride: warning: {str(message).splitlines()[0] if str(message) else message}\n"
+    first = (str(message).splitlines() or [""])[0]
+    return f"railride: warning: {first}\n"
 
 
 if __name__ == "__main__":  # pragma: no cover

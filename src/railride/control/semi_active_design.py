@@ -51,6 +51,7 @@ from ..errors import InputError
 from ..schemes import stage_of
 from ..vehicle import Vehicle
 from .controller import ControllerMatrices
+from .plant import ControlPlant
 
 #: Semi-active design rules (module docstring); the first is the default.
 SEMI_ACTIVE_DESIGNS = ("about-passive", "clipped-active")
@@ -143,6 +144,17 @@ def without_nominal_damper(ctrl: ControllerMatrices) -> ControllerMatrices:
     return dataclasses.replace(ctrl, sensor_names=ctrl.sensor_names[:-nd],
                                By=ctrl.By[:, :-nd], Dy=ctrl.Dy[:, :-nd],
                                info=info)
+
+
+def designed_loop(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices,
+                  carbody: str) -> tuple[ControlPlant, ControllerMatrices]:
+    """The 9-DOF plant (car body ``carbody``) and controller of ``ctrl``'s loop as it was
+    designed: for a design about a nominal damper, the plant with that damper and the
+    controller without it; any other controller on the stage's residual plant."""
+    c0 = nominal_damper_of(ctrl)
+    plant = ControlPlant.from_vehicle(with_damper(vehicle, stage, c0) if c0 else vehicle,
+                                      f"active-{stage}", carbody=carbody)
+    return plant, without_nominal_damper(ctrl)
 
 
 def semi_active_design_of(scheme: str, rule: str) -> str:

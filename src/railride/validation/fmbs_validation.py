@@ -149,6 +149,20 @@ class ValidationConfig:
         """The design model's car body (``"matched"`` resolved)."""
         return design_carbody(self.design_model, self.flexible)
 
+    def setup(self, track_spec: dict[str, Any]) -> "work.ValidationSetup":
+        """What every case of a validation with this configuration shares, on the track of
+        ``track_spec`` (``{"file": path}`` or ``{"psd", "seed", "band_m"}``)."""
+        return work.ValidationSetup(
+            work.TrackSpec.from_dict(track_spec), lead_in_s=self.lead_in_s,
+            duration_s=self.duration_s, fs_hz=self.fs_hz, fmbs_step_s=self.fmbs_step_s,
+            flexible=self.flexible, design_speed_kmh=self.speed_kmh,
+            actuator_f_high_hz=self.actuator_f_high_hz,
+            actuator_level_per_n=self.actuator_level_per_n, design_model=self.design_carbody,
+            carbody_formulation=self.carbody_formulation,
+            suspension_formulation=self.suspension_formulation,
+            vehicle_formulation=self.vehicle_formulation,
+            semi_active_design=self.semi_active_design)
+
     @classmethod
     def quick(cls, **overrides: Any) -> "ValidationConfig":
         """A run of a few minutes: short records, three speeds, two robustness schemes."""
@@ -217,16 +231,7 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     t_start = time.perf_counter()
     out = Path(out_dir)
     cfg = config
-    setup = work.ValidationSetup(
-        work.TrackSpec.from_dict(track_spec), lead_in_s=cfg.lead_in_s,
-        duration_s=cfg.duration_s, fs_hz=cfg.fs_hz, fmbs_step_s=cfg.fmbs_step_s,
-        flexible=cfg.flexible, design_speed_kmh=cfg.speed_kmh,
-        actuator_f_high_hz=cfg.actuator_f_high_hz,
-        actuator_level_per_n=cfg.actuator_level_per_n, design_model=cfg.design_carbody,
-        carbody_formulation=cfg.carbody_formulation,
-        suspension_formulation=cfg.suspension_formulation,
-        vehicle_formulation=cfg.vehicle_formulation,
-        semi_active_design=cfg.semi_active_design)
+    setup = cfg.setup(track_spec)
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 

@@ -14,11 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from ..control import ControlPlant, Controller
+from ..control import Controller
 from ..control.controller import spectral_radius
 from ..control.semi_active_design import (SEMI_ACTIVE_DESIGNS, check_semi_active_design,
-                                          nominal_damper_of, with_damper,
-                                          without_nominal_damper)
+                                          designed_loop)
 from ..control.weights import TABLE2_LEVEL
 from ..errors import InputError
 from ..schemes import stage_of
@@ -129,8 +128,5 @@ def _design_model_spectral_radius(vehicle: Vehicle, scheme: str, carbody: str,
     """Largest |eigenvalue| of the sampled loop of ``ctrl`` on the 9-DOF model ``carbody``
     standing for its design model (the matched one for ``"3d"``; < 1: stable); a design
     made about a nominal damper as it was designed, with that damper in the plant."""
-    stage = stage_of(scheme)
-    c0 = nominal_damper_of(ctrl)
-    plant = ControlPlant.from_vehicle(with_damper(vehicle, stage, c0) if c0 else vehicle,
-                                      f"active-{stage}", carbody=carbody)
-    return float(spectral_radius(plant.discretise(ctrl.dt_s), without_nominal_damper(ctrl)))
+    plant, loop_ctrl = designed_loop(vehicle, stage_of(scheme), ctrl, carbody)
+    return float(spectral_radius(plant.discretise(ctrl.dt_s), loop_ctrl))

@@ -39,10 +39,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..control import ControlPlant, Controller, ControllerMatrices
+from ..control import Controller, ControllerMatrices
 from ..control.actuators import lag_from_mechatronic
 from ..control.plant import stage_of
-from ..control.semi_active_design import (nominal_damper_of, with_damper,
+from ..control.semi_active_design import (designed_loop, nominal_damper_of, with_damper,
                                           without_nominal_damper)
 from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
                                  disk_margin, loop_stability)
@@ -227,9 +227,8 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
             settings))
         dkey, design_ctrl = ("3d c0", c0) + v3.key, loop_ctrl
     else:
-        cp = ControlPlant.from_vehicle(with_damper(vehicle, stage, c0) if c0 else vehicle,
-                                       f"active-{stage}", carbody=design_model)
-        dkey, design_ctrl = (vehicle, stage, design_model, c0), loop_ctrl
+        cp, design_ctrl = designed_loop(vehicle, stage, ctrl, design_model)
+        dkey = (vehicle, stage, design_model, c0)
     names = cp.system.state_names
     dkey = dkey + (float(ctrl.dt_s), controller_digest(design_ctrl))
     design_plant = cp.discretise(ctrl.dt_s)
