@@ -126,6 +126,19 @@ def test_first_order_hold_corrections_modal_equals_dense():
                                          (Ak, Bk, Ck, Dk, Mx, Mo, Bu), corr, Mf)
     np.testing.assert_allclose(np.hstack([X, S]), dense, rtol=0,
                                atol=1e-9 * np.abs(dense).max())
+    # the compiled loops (railride.fmbs.linear_kernels) against the numpy loops
+    ref, f_ref = step_dense(phi, g0, g1, off, np.zeros(nx + nc), loop, compiled=False)
+    np.testing.assert_allclose(dense, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    np.testing.assert_allclose(f_dense, f_ref, rtol=0, atol=1e-12 * np.abs(f_ref).max())
+    X_ref, f_ref, S_ref = step_modal_controlled(modal_form(ad), b0, b1, off, np.zeros(nx),
+                                                (Ak, Bk, Ck, Dk, Mx, Mo, Bu), corr, Mf,
+                                                compiled=False)
+    np.testing.assert_allclose(np.hstack([X, S]), np.hstack([X_ref, S_ref]), rtol=0,
+                               atol=1e-12 * np.abs(X_ref).max())
+    np.testing.assert_allclose(f_fast, f_ref, rtol=0, atol=1e-12 * np.abs(f_ref).max())
+    fast, _ = step_modal(modal_form(ad), b0, b1, off, np.zeros(nx), corr)
+    ref, _ = step_modal(modal_form(ad), b0, b1, off, np.zeros(nx), corr, compiled=False)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
 
 
 class _Prescribed:

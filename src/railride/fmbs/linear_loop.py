@@ -109,6 +109,21 @@ class Corrections:
         object.__setattr__(self, "_k_t0_l", k - t0_l)
         object.__setattr__(self, "_t0_l", np.repeat(t0_l, 3))
         object.__setattr__(self, "_axis_flat", self.axis.ravel())
+        table = np.column_stack([length[:, None] * self.axis, self.axis, k, k * rest, t0,
+                                 k - t0_l, t0_l]).reshape(n_r, 11)
+        object.__setattr__(self, "_table", np.ascontiguousarray(table))
+
+    @property
+    def rod_table(self) -> np.ndarray:
+        """The rods' constants for the compiled loops, ``(n_r, 11)``: end offset ``L a``,
+        axis ``a``, ``k``, ``k L0``, ``T0``, ``k - T0 / L``, ``T0 / L``
+        (:data:`railride.fmbs.linear_kernels.ROD_COLUMNS`)."""
+        return self._table
+
+    def kernel_args(self) -> tuple:
+        """``(up, low, k_f, rod_table)`` as the compiled loops take them."""
+        return (np.ascontiguousarray(self.up, dtype=float),
+                np.ascontiguousarray(self.low, dtype=float), float(self.k_f), self._table)
 
     def rod_forces(self, d: np.ndarray) -> np.ndarray:
         """The rods' end forces beyond the linearisation for the end displacements ``d``
@@ -209,22 +224,35 @@ def _flange_chunk(lam, zm, w, buf, F, ym, bm, corr, c0):
             j += 1
 
 
-def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None, check=None):
+def step_dense(phi, g0, g1, off, z0, corr: Corrections | None = None, check=None,
+               compiled: bool = True):
     """The recursion with dense matrices; returns ``(Z, F)``, the states and the forces of
     the corrections at every step (``F`` with zero columns without corrections).
 
     ``check(z) -> bool``, if given, is called on the state after every :data:`CHUNK` steps;
     :class:`Diverged` is raised when it fails (the stepping functions leave numpy's
-    floating-point error handling to the caller: a diverging loop overflows)."""
+    floating-point error handling to the caller: a diverging loop overflows).
+    ``compiled``: the steps with corrections in the compiled loop
+    (:func:`railride.fmbs.linear_kernels.dense_chunk`), else in numpy (the reference)."""
     n_steps = off.shape[0] - 1
     Z = np.empty((n_steps + 1, phi.shape[0]))
     F = np.zeros((n_steps + 1, 0 if corr is None else corr.rows.shape[0]))
     z = np.array(z0, dtype=float)
     Z[0] = z
     foh = corr is not None and corr.cols_end is not None
+    if corr is not None and compiled:
+        from .linear_kernels import dense_chunk
+
+        arrays = [np.ascontiguousarray(a, dtype=float) for a in
+                  (phi, corr.rows, corr.cols, corr.cols_end if foh else corr.cols)]
+        kargs = corr.kernel_args()
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         w = off[c0:c1] @ g0.T + off[c0 + 1:c1 + 1] @ g1.T
+        if corr is not None and compiled:
+            dense_chunk(arrays[0], w, z, *arrays[1:], *kargs, foh, F, Z, c0)
+            _checked(check, z, c1)
+            continue
         for k in range(c0, c1):
             if corr is not None:
                 f = corr.forces(corr.rows @ z, k)
@@ -262,9 +290,18 @@ def modal_form(phi: np.ndarray):
     return lam[keep], V[:, keep] * weight, Vi[keep]
 
 
-def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None, check=None):
+def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None, check=None,
+               compiled: bool = True):
     """The same recursion in modal coordinates (module docstring), ``modal`` from
-    :func:`modal_form`; ``check`` as in :func:`step_dense`."""
+    :func:`modal_form`; ``check`` and ``compiled`` as in :func:`step_dense` (only the steps
+    with the rods' forces are compiled: the flange stops alone look ahead in numpy)."""
+    if compiled and corr is not None and corr.cols_end is not None:
+        nx = modal[1].shape[0]
+        Z, F, _ = step_modal_controlled(
+            modal, g0, g1, off, z0, (np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+                                     np.zeros((0, 0)), np.zeros((0, nx)), np.zeros((0, 16)),
+                                     np.zeros((nx, 0))), corr, None, check)
+        return Z, F
     lam, V, Vi = modal
     n_steps = off.shape[0] - 1
     nx, nz = V.shape
@@ -305,7 +342,8 @@ def step_modal(modal, g0, g1, off, z0, corr: Corrections | None = None, check=No
 
 
 def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None = None,
-                          meas_f: np.ndarray | None = None, check=None):
+                          meas_f: np.ndarray | None = None, check=None,
+                          compiled: bool = True):
     """The plant in modal coordinates with a linear discrete controller in the loop (its
     own dense state: the closed loop's eigenvectors are ill-conditioned where the plant's
     are not). ``ctrl = (Ak, Bk, Ck, Dk, Mx, Mo, Bu)``: ``u = Ck s + Dk y``, ``s' = Ak s +
@@ -313,7 +351,8 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     the corrections' forces of the same state, ``meas_f`` their direct share of the
     measurements, ``(ny, n_c)``, or None), the plant driven by ``Bu u`` held over the step.
     Returns ``(Z, F, S)``: plant states, correction forces, controller states; ``check``
-    as in :func:`step_dense` (on the plant state)."""
+    and ``compiled`` (:func:`railride.fmbs.linear_kernels.modal_chunk`) as in
+    :func:`step_dense` (on the plant state)."""
     lam, V, Vi = modal
     Ak, Bk, Ck, Dk, Mx, Mo, Bu = ctrl
     n_steps = off.shape[0] - 1
@@ -340,11 +379,38 @@ def step_modal_controlled(modal, g0, g1, off, z0, ctrl, corr: Corrections | None
     foh = n_c and corr.cols_end is not None
     if foh:
         y_end, b_end = corr.rows @ V, Vi @ corr.cols_end
+    if compiled:          # real arithmetic (linear_kernels.modal_chunk)
+        from .linear_kernels import modal_chunk
+
+        def reads(p):
+            return np.ascontiguousarray(np.hstack([p.real, -p.imag]))
+
+        def drives(q):
+            return np.ascontiguousarray(np.vstack([q.real, q.imag]))
+
+        kargs = (corr.kernel_args() if n_c else
+                 (np.zeros((n_steps + 1, 4)), np.zeros((n_steps + 1, 4)), 0.0,
+                  np.zeros((0, 11))))
+        k_mats = (reads(read), drives(drive),
+                  reads(y_end) if foh else np.zeros((n_c, 2 * nz)),
+                  drives(b_end) if foh else np.zeros((2 * nz, n_c)))
+        k_sense = np.ascontiguousarray(sense if sense is not None else np.zeros((0, n_c)))
+        k_loop = np.ascontiguousarray(loop, dtype=float)
+        lam_re, lam_im = np.ascontiguousarray(lam.real), np.ascontiguousarray(lam.imag)
+        z2 = np.concatenate([zm.real, zm.imag])
+        buf2 = np.empty((CHUNK, 2 * nz))
+        v_back = np.ascontiguousarray(np.hstack([V.real, -V.imag]).T)   # Z = buf2 @ v_back
     for c0 in range(0, n_steps, CHUNK):
         c1 = min(n_steps, c0 + CHUNK)
         m = c1 - c0
         w = off[c0:c1] @ h0.T + off[c0 + 1:c1 + 1] @ h1.T
         yo = off[c0:c1] @ Mo.T
+        if compiled:
+            modal_chunk(lam_re, lam_im, *k_mats[:2], *k_mats[2:], np.hstack([w.real, w.imag]),
+                        yo, z2, k_loop, sy, ny, nu, *kargs, k_sense, bool(foh), F, S, buf2, c0)
+            Z[c0 + 1:c1 + 1] = buf2[:m] @ v_back
+            _checked(check, Z[c1], c1)
+            continue
         for k in range(c0, c1):
             j = k - c0
             r = (read @ zm).real

@@ -112,12 +112,18 @@ def _measurement_rows(lin: LinearisedVehicle, fm, names) -> tuple[np.ndarray, ..
     return tuple(rows)
 
 
+def _plain_controller(controller) -> bool:
+    """A :class:`railride.control.Controller` itself (not a subclass, which may step
+    differently): its step is known from its matrices and law."""
+    from ..control import Controller
+
+    return type(controller) is Controller
+
+
 def _fusable(controller, ctrl_every: int, nd: int) -> bool:
     """A :class:`railride.control.Controller` without a semi-active law, sampled at every
     step, whose measurements are all sensors: linear, so it joins the sampled plant."""
-    from ..control import Controller
-
-    return (isinstance(controller, Controller) and controller.semi_active is None
+    return (_plain_controller(controller) and controller.semi_active is None
             and ctrl_every == 1
             and len(controller.matrices.sensor_names) == len(controller.measurement_names))
 
@@ -297,9 +303,35 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                 X = np.empty((n_steps + 1, nx))
                 X[0] = x
             foh = corr.cols_end is not None        # first-order hold of the corrections (rods)
+            compiled = not fused and _plain_controller(controller)
+            if compiled:      # the loop compiled with the controller in it (linear_kernels)
+                from .linear_kernels import controller_arrays, controller_chunk
+
+                k_ctrl = controller_arrays(controller)
+                if valve:
+                    k_valve = (True, float(sv.law.d_min), float(sv.law.d_max), float(sv.a),
+                               sv.coefficient, *(np.ascontiguousarray(a) for a in
+                                                 (be0, be1, ce_x, ce_be1)), pick, SPLIT)
+                else:
+                    k_valve = (False, 0.0, 0.0, 0.0, np.zeros(nd), np.zeros((nx, 0)),
+                               np.zeros((nx, 0)), np.zeros((0, nx)), np.zeros((0, 0)),
+                               np.zeros(0, dtype=np.int64), SPLIT)
+                k_plant = tuple(np.ascontiguousarray(a, dtype=float) for a in
+                                (ad, bw0, corr.rows, corr.cols,
+                                 corr.cols_end if foh else corr.cols))
+                k_meas = (np.ascontiguousarray(m_x), np.ascontiguousarray(m_c),
+                          np.ascontiguousarray(m_e))
+                k_corr = corr.kernel_args()
             for c0 in range(0, n_steps if not fused else 0, CHUNK):
                 c1 = min(n_steps, c0 + CHUNK)
                 w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
+                if compiled:
+                    controller_chunk(k_plant[0], w, x, *k_plant[1:], *k_corr, foh, k_meas[0],
+                                     off[c0:c1] @ m_o.T, *k_meas[1:], ctrl_every, *k_ctrl,
+                                     *k_valve, f_el, command, X, F_c, cmd_rec, coef_rec, c0)
+                    if not check(x):
+                        raise Diverged(c1)
+                    continue
                 for k in range(c0, c1):
                     f_c = corr.forces(corr.rows @ x, k)      # the step's start value
                     F_c[k] = f_c
@@ -339,6 +371,8 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                           f"{DIVERGED_ACCELERATION_MPS2:g} m/s^2 or not finite)") from None
     wall = _time.perf_counter() - t0
     cpu = _time.process_time() - cpu0
+    if not fused and compiled:
+        controller.state = k_ctrl[11].copy()
     if not fused:
         F_c[-1] = corr.forces(corr.rows @ X[-1], n_steps)
     F_fl = -F_c[:, :4] if fm.flanges.enabled else None      # stop force, positive on the left
