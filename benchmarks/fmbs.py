@@ -28,6 +28,9 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
   Exudyn's range-checked and its fast module (``RAILRIDE_EXUDYN``, railride._exudyn),
   alternating, and the ratio of their real-time factors (module chosen at import, so
   both run in children of this one benchmark run);
+* ``--semi-active``: the flexible variants also with the validation's H-inf semi-active
+  secondary and primary designs (valve devices, designed about the passive dampers):
+  the loop the validation's semi-active cases run;
 * ``--scaling``: the FFRF body alone (on six springs at its interface nodes, gravity) with
   all shell nodes or only the interface and sensor nodes, and 10 / 20 / 30 modes: the
   object's cost per step against its node and mode count, both formulations.
@@ -35,6 +38,7 @@ seed 1, 1-150 m, 120 km/h, all four irregularity channels):
 Prints JSON. Usage::
 
     python benchmarks/fmbs.py [--duration-s 10] [--lead-in-s 2] [--repeats 3] [--scaling]
+        [--semi-active] [--variants constant-mass,constant-mass+linearised] [--no-profile]
 """
 
 from __future__ import annotations
@@ -74,23 +78,28 @@ REFERENCES = {"rigid+linear-suspension": "rigid", "constant-mass": "ffrf",
               "constant-mass+linear-suspension": "constant-mass",
               "rigid+linearised": "rigid", "constant-mass+linearised": "constant-mass"}
 """Each faster variant against the one it simplifies (same process)."""
+SEMI_ACTIVE = (("semi-active-secondary", "secondary"), ("semi-active-primary", "primary"))
+"""``--semi-active``: (scheme, stage) of the extra controlled cases."""
 TIMED = ("realtime_factor", "realtime_factor_cpu", "callback_share",
          "newton_iterations_per_step")
 
 
-def hinf_active_secondary(vehicle, cfg: ValidationConfig, flexible: bool):
-    """The validation's H-inf active-secondary design (same track weights, weights, level,
-    rate; design model resolved for the rigid or flexible car as the validation does)."""
+def hinf_design(vehicle, cfg: ValidationConfig, flexible: bool,
+                scheme: str = "active-secondary"):
+    """The validation's H-inf design of ``scheme`` (same track weights, weights, level,
+    rate, semi-active design rule; design model resolved for the rigid or flexible car as
+    the validation does)."""
     return design_scheme_controller(
-        vehicle, "active-secondary", "hinf", cfg.hinf_sf, TRACK,
+        vehicle, scheme, "hinf", cfg.hinf_sf, TRACK,
         design_speed_kmh=cfg.speed_kmh, fs_hz=cfg.fs_hz,
         design_model=design_carbody(cfg.design_model, flexible),
         actuator_f_high_hz=cfg.actuator_f_high_hz, lead_in_s=cfg.lead_in_s,
-        actuator_level_per_n=cfg.actuator_level_per_n, flexible=flexible).matrices
+        actuator_level_per_n=cfg.actuator_level_per_n, flexible=flexible,
+        semi_active_design=cfg.semi_active_design).matrices
 
 
-def run_once(vehicle, wi, lead_in, flexible, settings, ctrl):
-    actuators = None if ctrl is None else ActuatorInput(Controller(ctrl), "secondary")
+def run_once(vehicle, wi, lead_in, flexible, settings, ctrl, stage="secondary"):
+    actuators = None if ctrl is None else ActuatorInput(Controller(ctrl), stage)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UserWarning)
         r = simulate_inputs(vehicle, wi, lead_in, flexible, actuators, settings)
@@ -109,9 +118,10 @@ def run_once(vehicle, wi, lead_in, flexible, settings, ctrl):
         t = st["timers_s"]
         out["timer_share"] = {k: v / t["total"] for k, v in t.items() if k != "total"}
         out["timer_total_s"] = t["total"]
-    if "force_s1" in r.signals:
-        keep = r.time_s >= lead_in
-        out["rms_force_s1_n"] = float(np.sqrt(np.mean(r["force_s1"][keep] ** 2)))
+    for dev in ("s1", "p1"):
+        if f"force_{dev}" in r.signals:
+            keep = r.time_s >= lead_in
+            out[f"rms_force_{dev}_n"] = float(np.sqrt(np.mean(r[f"force_{dev}"][keep] ** 2)))
     return out
 
 
@@ -209,6 +219,9 @@ def parse_args(argv=None) -> argparse.Namespace:
                     default="matched",
                     help="design model of the H-inf controller (validate --design-model); "
                          "default matched: fe for the flexible car, rigid for the rigid one")
+    ap.add_argument("--semi-active", action="store_true",
+                    help="also the validation's H-inf semi-active secondary and primary "
+                         "designs (valve devices), flexible car body variants only")
     ap.add_argument("--variants", help="comma-separated subset of the variants (names as in "
                     "the output without _passive/_controlled; ffrf is always run)")
     ap.add_argument("--child", help=argparse.SUPPRESS)   # one run of one case, JSON line
@@ -220,7 +233,7 @@ def setup(args):
     vehicle = load_vehicle()
     cfg = ValidationConfig(design_model=args.design_model)
     basis = modal_basis(vehicle)
-    ctrls = {flex: hinf_active_secondary(vehicle, cfg, flex) for flex in (False, True)}
+    ctrls = {flex: hinf_design(vehicle, cfg, flex) for flex in (False, True)}
     v = args.speed_kmh / 3.6
     run_s = args.lead_in_s + args.duration_s
     fs = 1.0 / args.step_s
@@ -230,17 +243,22 @@ def setup(args):
     wi = wheel_inputs(track, v, t, vehicle.axle_x)
     keep = None if not args.variants else set(args.variants.split(",")) | {"ffrf"}
     cases = {f"{name}_{mode}": (flex, form, susp, vform,
-                                ctrls[flex] if mode == "controlled" else None)
+                                ctrls[flex] if mode == "controlled" else None, "secondary")
              for mode in ("passive", "controlled") for name, flex, form, susp, vform in VARIANTS
              if keep is None or name in keep}
+    for mode, stage in (SEMI_ACTIVE if args.semi_active else ()):
+        ctrl = hinf_design(vehicle, cfg, True, mode)
+        cases.update({f"{name}_{mode}": (flex, form, susp, vform, ctrl, stage)
+                      for name, flex, form, susp, vform in VARIANTS
+                      if flex and (keep is None or name in keep)})
     return vehicle, cfg, basis, ctrls[True], track, wi, cases
 
 
 def run_case(args, vehicle, basis, wi, case, timers=False):
-    flex, form, susp, vform, c = case
+    flex, form, susp, vform, c, stage = case
     st = SolverSettings(step_s=args.step_s, carbody_formulation=form,
                         suspension_formulation=susp, timers=timers, vehicle_formulation=vform)
-    return run_once(vehicle, wi, args.lead_in_s, basis if flex else False, st, c)
+    return run_once(vehicle, wi, args.lead_in_s, basis if flex else False, st, c, stage)
 
 
 def module_comparison(args) -> dict:
@@ -295,8 +313,7 @@ def main() -> None:
                      "setup_time_s": float(np.median([r["setup_time_s"] for r in rs])),
                      "warnings": rs[0]["warnings"],
                      "realtime_factor_all": [r["realtime_factor"] for r in rs]}
-        if "rms_force_s1_n" in rs[0]:
-            res[name]["rms_force_s1_n"] = rs[0]["rms_force_s1_n"]
+        res[name].update({k: v for k, v in rs[0].items() if k.startswith("rms_force_")})
     if not args.no_profile:
         for name, case in cases.items():
             if case[3] != "multibody":      # no Exudyn timers in the linearised loop
@@ -306,7 +323,9 @@ def main() -> None:
             res[name]["timer_realtime_factor"] = p["realtime_factor"]
     out["variants"] = res
     ratios: dict[str, dict] = {}
-    for mode in ("passive", "controlled"):
+    for mode in ("passive", "controlled") + tuple(m for m, _ in SEMI_ACTIVE):
+        if f"ffrf_{mode}" not in res:
+            continue
         ref = res[f"ffrf_{mode}"]
         for name, *_ in VARIANTS:
             if f"{name}_{mode}" not in res:

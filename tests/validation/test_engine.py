@@ -241,3 +241,28 @@ def test_unreachable_scheduler_is_a_clear_error(vehicle, marks):
     with pytest.raises(InputError, match="cannot connect"):
         run_cases(_cases(vehicle, marks)[:2], ToyRunner(), scheduler="tcp://127.0.0.1:1",
                   progress=False, connect_timeout_s=2)
+
+
+def test_a_case_warning_names_the_case_and_is_not_lost_on_failure(vehicle, marks):
+    import warnings
+
+    from railride.validation.engine import labelled_warnings
+
+    case = dataclasses.replace(_cases(vehicle, marks)[0], controller="hinf", sf=1.0,
+                               speed_kmh=140.0)
+
+    def run(c, value):
+        warnings.warn("the linear contact pulls", UserWarning)
+        if value is None:
+            raise RuntimeError("diverged")
+        return value
+
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        assert labelled_warnings(case, run, 7) == 7
+        with pytest.raises(RuntimeError):
+            labelled_warnings(case, run, None)
+    texts = [str(w.message) for w in got]
+    assert len(texts) == 2 and texts[0] == texts[1]
+    assert texts[0] == f"{case.label()}: the linear contact pulls"
+    assert "hinf SF 1 at 140 km/h" in texts[0] and case.scheme.name in texts[0]

@@ -30,7 +30,7 @@ from ..vehicle import Vehicle
 from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, ValidationSetup,
                           build_track, design_key, design_plant, for_scheme, make_design,
                           ninedof_carbody, run_inputs, vehicle_variant)
-from .engine import Case, DesignFailure, DesignKey, Runner
+from .engine import Case, DesignFailure, DesignKey, Runner, labelled_warnings
 
 __all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
            "ValidationRunner", "ValidationSetup", "ZeroForce", "build_track", "design_key",
@@ -74,7 +74,8 @@ class ValidationRunner(Runner):
         return (case.variant, case.speed_kmh, case.scheme.stage)
 
     def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
-        return [run_ninedof_case(c, d) if c.kind == "ninedof" else run_fmbs_case(c, d)
+        return [labelled_warnings(c, run_ninedof_case if c.kind == "ninedof"
+                                  else run_fmbs_case, d)
                 for c, d in zip(cases, designs)]
 
 

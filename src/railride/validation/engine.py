@@ -19,10 +19,11 @@ from __future__ import annotations
 
 import hashlib
 import json
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Hashable, Iterable, Sequence
+from typing import Any, Callable, Hashable, Iterable, Sequence
 
 from ..results import write_json_atomic
 from ..schemes import Scheme
@@ -158,6 +159,21 @@ class Case:
         """Value of an option (``default`` if the case has none of that name)."""
         return dict(self.options).get(name, default)
 
+    def label(self) -> str:
+        """A short description for messages, e.g. ``"fmbs semi-active-primary hinf SF 1 at
+        120 km/h, car-body mass +20 %"``."""
+        parts = [self.kind, self.scheme.name]
+        if self.controller is not None:
+            parts.append(self.controller)
+        if self.sf is not None:
+            parts.append(f"SF {self.sf:g}")
+        if self.speed_kmh is not None:
+            parts.append(f"at {self.speed_kmh:g} km/h")
+        if self.tr_s is not None:
+            parts.append(f"response {self.tr_s * 1e3:g} ms")
+        text = " ".join(parts)
+        return text if self.variant is None else f"{text}, {self.variant.name}"
+
     def to_json(self) -> dict[str, Any]:
         """All inputs as a JSON-native dict (the vehicle as its full record)."""
         return {"study": self.study, "kind": self.kind,
@@ -171,6 +187,20 @@ class Case:
     def key(self) -> str:
         """Stable hash of :meth:`to_json` (20 hex digits): the store's file name."""
         return digest(self.to_json())
+
+
+def labelled_warnings(case: Case, run: Callable[..., Any], *args: Any) -> Any:
+    """``run(case, *args)``, each warning it issues issued again with the case's
+    :meth:`~Case.label` in front (one line that says which case it came from)."""
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            return run(case, *args)
+    finally:      # after the recording context: under the caller's filters
+        for w in caught:
+            warnings.warn_explicit(f"{case.label()}: {w.message}", w.category, w.filename,
+                                   w.lineno)
 
 
 def make_options(**values: Any) -> tuple[tuple[str, Any], ...]:
