@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-_VERSIONED = ("railride", "numpy", "scipy", "control", "slycot", "exudyn", "trimesh")
+_VERSIONED = ("railride", "numpy", "scipy", "control", "slycot", "exudyn", "trimesh", "numba")
 
 
 def package_versions() -> dict[str, str]:

@@ -74,6 +74,7 @@ def test_same_seed_same_result(tmp_path):
     (["ninedof", "--seed", "-3"], "--seed"),
     (["validate", "--quick", "--track-psd", "nope"], "nope"),
     (["validate", "--quick", "--jobs", "0"], "--jobs"),
+    (["validate", "--quick", "--formulation-check-s", "-1"], "--formulation-check-s"),
     (["ninedof", "--vehicle", "/nonexistent/car.toml"], "car.toml"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, fragment):

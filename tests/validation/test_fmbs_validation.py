@@ -10,6 +10,7 @@ import pytest
 
 from railride.cli import main
 from railride.validation import ValidationConfig, run_validation, vehicle_variant
+from railride.validation.formulation_check import BOUND, CHECK_SCHEMES
 from railride.vehicle import load_vehicle
 
 SCHEMES = ("passive", "active-secondary", "semi-active-secondary", "active-primary",
@@ -47,6 +48,26 @@ def tiny(tmp_path_factory):
     track = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
     result = run_validation(load_vehicle(), track, cfg, out, progress=False)
     return out, cfg, track, result
+
+
+def test_the_linearised_job_checks_itself_against_the_multibody_run(tiny):
+    # the job's 3-D cases ran linearised (the default); the passive car, active secondary
+    # and semi-active primary also ran with both formulations on the short record: the
+    # linearised run within the 0.5 % it was verified to
+    out, cfg, _, _ = tiny
+    data = json.loads((out / "validation.json").read_text())
+    assert cfg.vehicle_formulation == "linearised"
+    assert data["metadata"]["config"]["vehicle_formulation"] == "linearised"
+    check = data["formulation_check"]
+    assert set(check["schemes"]) == set(CHECK_SCHEMES) and check["duration_s"] == 5.0
+    for scheme, row in check["schemes"].items():
+        assert row["multibody"]["centre"] > 0 and row["linearised"]["centre"] > 0
+        assert all(abs(d) <= BOUND for d in row["deviation"].values()), (scheme, row)
+    controlled = check["schemes"]["active-secondary"]["multibody"]["centre"]
+    assert controlled < 0.8 * check["schemes"]["passive"]["multibody"]["centre"]
+    assert check["within_bound"] and check["max_abs_deviation"] > 0.0
+    text = (out / "index.md").read_text()
+    assert "## Formulation check" in text and "within the 0.5 %" in text
 
 
 def test_report_files_and_schema(tiny):

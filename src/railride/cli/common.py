@@ -149,17 +149,18 @@ def add_semi_active_design_arg(p: argparse.ArgumentParser,
                         "(docs/controllers.md)")
 
 
-def add_vehicle_formulation_arg(p: argparse.ArgumentParser) -> None:
+def add_vehicle_formulation_arg(p: argparse.ArgumentParser, default: str = "multibody") -> None:
     """``--vehicle-formulation``: the 3-D run as Exudyn's multibody integration or as the
-    vehicle linearised about its static state."""
+    vehicle linearised about its static state (``default``: which one a command runs
+    without the option)."""
     from ..fmbs.settings import VEHICLE_FORMULATIONS
 
-    p.add_argument("--vehicle-formulation", choices=VEHICLE_FORMULATIONS,
-                   default=VEHICLE_FORMULATIONS[0],
+    p.add_argument("--vehicle-formulation", choices=VEHICLE_FORMULATIONS, default=default,
                    help="multibody: Exudyn's time integration of the nonlinear vehicle (the "
-                        "reference, default); linearised: the vehicle linearised about its "
+                        "reference); linearised: the vehicle linearised about its "
                         "static state, stepped as a linear system with the track and the "
-                        "controller in the loop (no loss of contact; docs/speed.md)")
+                        f"controller in the loop (no loss of contact); default {default} "
+                        "(docs/speed.md)")
 
 
 def add_formulation_args(p: argparse.ArgumentParser) -> None:

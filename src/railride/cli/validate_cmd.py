@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 from ..errors import InputError
 from ..results import write_json_atomic
@@ -37,7 +38,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "the linearised 3-D vehicle reduced by balanced truncation (3d)")
     add_actuator_weight_arg(p)
     add_formulation_args(p)
-    add_vehicle_formulation_arg(p)
+    add_vehicle_formulation_arg(p, default="linearised")
+    p.add_argument("--formulation-check-s", type=float, default=None, metavar="S",
+                   help="a linearised job also runs the passive car and two schemes with "
+                        "both formulations on this record length after the lead-in and "
+                        "reports the deviation (default 10 s, at most --duration-s; 0: no "
+                        "check)")
     add_semi_active_design_arg(p)
     p.add_argument("--out", metavar="DIR", default="report", help="report folder")
     p.add_argument("--json", metavar="OUT", help="write the summary JSON")
@@ -62,6 +68,11 @@ def run(args: argparse.Namespace) -> int:
             "semi_active_design": args.semi_active_design}
     if args.duration_s is not None:
         over["duration_s"] = positive_arg(args.duration_s, "--duration-s", "s")
+    if args.formulation_check_s is not None:
+        if not (math.isfinite(args.formulation_check_s) and args.formulation_check_s >= 0):
+            raise InputError(f"--formulation-check-s = {args.formulation_check_s:g}: expected "
+                             "a record length >= 0 [s] (0: no check)")
+        over["formulation_check_s"] = args.formulation_check_s
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)
     if args.jobs is not None and args.jobs < 1:
         raise InputError(f"--jobs = {args.jobs}: expected at least 1 worker process")

@@ -391,18 +391,30 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
     t = idx * h
     act = fm.actuators
     valve = coef_rec is not None
-    q, v = Xs[:, :n], Xs[:, n:2 * n]
-    acc = Xs @ Sa.T + O @ Sao.T
+    v = Xs[:, n:2 * n]
+    sm = lin.sensors
+    # readings y0 + jq q + jv q' + ja q'' + jo o with q'' = Sa x + Sao o (+ the held
+    # flange and rod forces' and the valve forces' accelerations): one product per term
+    jx = sm.ja @ Sa
+    jx[:, :2 * n] += np.hstack([sm.jq, sm.jv])
+    Y = Xs @ jx.T
+    Y += O @ (sm.jo + sm.ja @ Sao).T
+    Y += sm.y0
+    a_extra = None
     if acc_c is not None:       # the flange and rod forces held over each step
-        acc += acc_c if every == 1 else acc_c[idx]
-    f_el = None
+        a_extra = acc_c if every == 1 else acc_c[idx]
     if valve:
         ce = np.array([-lin.ext[e] for e in elements])
         pick = np.repeat(np.arange(len(act.devices)), 2)
-        f_el = SPLIT * coef_rec[idx][:, pick] * (v @ ce.T)
-        acc += f_el @ Sae.T
-    sm = lin.sensors
-    Y = sm.y0 + q @ sm.jq.T + v @ sm.jv.T + acc @ sm.ja.T + O @ sm.jo.T
+        a_el = (SPLIT * coef_rec[idx][:, pick] * (v @ ce.T)) @ Sae.T
+        a_extra = a_el if a_extra is None else a_extra + a_el
+    if a_extra is not None:
+        Y += a_extra @ sm.ja.T
+    # divergence: the generalised accelerations on every 20th sample and the last one
+    probe = np.r_[0:Xs.shape[0]:20, Xs.shape[0] - 1]
+    acc = Xs[probe] @ Sa.T + O[probe] @ Sao.T
+    if a_extra is not None:
+        acc += a_extra[probe]
     if not (np.all(np.isfinite(Y)) and np.all(np.abs(acc) < DIVERGED_ACCELERATION_MPS2)):
         # an unstable loop grown for long: finite states, absurd (or overflowing) signals
         raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop: "

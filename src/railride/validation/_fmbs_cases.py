@@ -12,6 +12,7 @@ the track (same spec and seed, same profile).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Any, Hashable, Sequence
@@ -68,7 +69,7 @@ class ValidationRunner(Runner):
         in one task: they share the process's linearisations of that vehicle (its run and
         its stability evidence) and, for the active and semi-active scheme of one design,
         the poles and margins (:mod:`railride.validation.stability_evidence`)."""
-        if (case.kind == "ninedof" or not case.scheme.mechatronic
+        if (case.kind in ("ninedof", "formulation") or not case.scheme.mechatronic
                 or case.controller not in ("hinf", "lqg")):
             return None
         return (case.variant, case.speed_kmh, case.scheme.stage)
@@ -80,9 +81,12 @@ class ValidationRunner(Runner):
 
 
 def _inputs(case: Case, vehicle: Vehicle, fs_hz: float):
+    """Wheel inputs and track of a case: the setup's record, or the case's own
+    ``duration_s`` option (the formulation check's short record)."""
     s: ValidationSetup = case.setup
     speed = s.design_speed_kmh if case.speed_kmh is None else case.speed_kmh
-    return run_inputs(s.track, speed, s.lead_in_s + s.duration_s, vehicle, fs_hz)
+    duration = case.option("duration_s", s.duration_s)
+    return run_inputs(s.track, speed, s.lead_in_s + duration, vehicle, fs_hz)
 
 
 class ZeroForce:
@@ -137,7 +141,9 @@ def floor_map_record(vehicle: Vehicle, result: SimulationResult) -> dict[str, An
 
 def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
     """One 3-D run (passive, controller off, or controlled by ``design``, the stage's
-    design of the case's key); JSON-serialisable record."""
+    design of the case's key); JSON-serialisable record. A formulation-check case
+    (:mod:`railride.validation.formulation_check`) runs with its own ``formulation`` and
+    record length and only the comfort figures (no stability evidence)."""
     from ..carbody_fe import modal_basis
     from ..fmbs import ActuatorInput, simulate_inputs
 
@@ -147,6 +153,10 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
     vehicle = (vehicle_variant(nominal, variant.carbody_mass, variant.suspension)
                if variant else nominal)
     settings = setup.settings()
+    check = case.kind == "formulation"
+    if check:
+        settings = dataclasses.replace(settings,
+                                       vehicle_formulation=case.option("formulation"))
     wi, track = _inputs(case, vehicle, 1.0 / settings.step_s)
     flexible = modal_basis(vehicle) if setup.flexible else False
     actuators, devices, extra = None, (), {}
@@ -160,6 +170,7 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
         ctrl = for_scheme(design, nominal, scheme)
         actuators = ActuatorInput(Controller(ctrl), case.scheme.stage)
         devices = ControlPlant.from_vehicle(nominal, scheme).devices
+    if case.scheme.mechatronic and case.controller in ("hinf", "lqg") and not check:
         # Poles of the design with the linearised 3-D vehicle and on its design model,
         # disk margin (for this vehicle: nominal or the robustness variant)
         extra["stability"] = _stability(vehicle, flexible, setup, ctrl, case)
@@ -179,6 +190,9 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
         return {"failed": f"{type(exc).__name__}: {exc}".splitlines()[0], **extra}
     history = bool(case.option("history", False))
     rec = summarise(result, devices, history)
+    if check:
+        return {**rec, "realtime_factor": result.diagnostics.realtime_factor,
+                "formulation": settings.vehicle_formulation}
     rec["comfort"] = carbody_comfort(result).to_dict()   # lateral and overall (EN 12299)
     if history:   # the design-speed cases: where on the floor it is worst
         rec["comfort_map"] = floor_map_record(vehicle, result)

@@ -8,6 +8,7 @@ from typing import Any
 
 from ..results import write_atomic
 from ._fmbs_cases import SCHEMES, reduction
+from .formulation_check import check_table
 
 # Seed study, Section 5 (FMBS, 120 km/h): passive Wk RMS and the reductions quoted there.
 SEED_PASSIVE = {"fmbs": {"front": 0.31, "centre": 0.44}, "ninedof": {"front": 0.30, "centre": 0.33}}
@@ -331,7 +332,9 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "## Comfort over the floor (3-D, design speed)", "",
             "Weighted RMS over the whole floor, reconstructed from the car body's frame motion "
             "and modal coordinates (small rotations); passive and the best scheme.", "",
-            _comfort_map_table(result), "", "## Figures", "",
+            _comfort_map_table(result), "",
+            "## Formulation check: the linearised 3-D run against the multibody run", "",
+            check_table(result.get("formulation_check")), "", "## Figures", "",
             *[f"![{p.stem}]({p.name})" for p in figs], "",
             f"Wall time {meta.get('wall_time_s', 0):.0f} s; versions: {meta.get('versions', {})}.",
             ""]

@@ -46,11 +46,12 @@ from ..vehicle import Vehicle
 from . import _fmbs_cases as work
 from .agreement import compare_spectra
 from .engine import DESIGNS, Case, CaseStore, Variant, make_options
+from .formulation_check import CHECK_SCHEMES, check_cases, check_record
 from .model_match import add_matched, model_differences
 from ._fmbs_setup import design_carbody
 from .runner import run_cases
 
-VALIDATION_TAG = "fmbs-validation-v9"
+VALIDATION_TAG = "fmbs-validation-v10"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
@@ -89,9 +90,14 @@ class ValidationConfig:
         default) or ``"ffrf"`` (Exudyn's ``ObjectFFRFreducedOrder``, the reference)
     suspension_formulation : ``"linear"`` (one linear element about the static state) or
         ``"connectors"`` (the reference), :class:`railride.fmbs.SolverSettings`
-    vehicle_formulation : ``"multibody"`` (Exudyn's time integration, the default and the
-        reference) or ``"linearised"`` (the 3-D vehicle as a linear system about its static
-        state, many times faster; its accuracy in docs/speed.md)
+    vehicle_formulation : ``"linearised"`` (the default: the 3-D vehicle as a linear system
+        about its static state, 30-50 times faster; its accuracy in docs/speed.md, checked
+        in every job, ``formulation_check_s``) or ``"multibody"`` (Exudyn's time
+        integration of the nonlinear vehicle, the reference)
+    formulation_check_s : record length [s] (after the lead-in, at most ``duration_s``) on
+        which a linearised job also runs the passive car and the schemes of
+        ``formulation_check_schemes`` with both formulations and reports the deviation
+        (:mod:`railride.validation.formulation_check`); 0: no check
     semi_active_design : how a semi-active scheme gets its controller: ``"about-passive"``
         (default: its own design, made on the stage plant with the passive vehicle's damping,
         the device at that nominal coefficient plus the design's correction) or
@@ -113,7 +119,9 @@ class ValidationConfig:
     design_model: str = "matched"
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
-    vehicle_formulation: str = "multibody"
+    vehicle_formulation: str = "linearised"
+    formulation_check_s: float = 10.0
+    formulation_check_schemes: tuple[str, ...] = CHECK_SCHEMES
     semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
     robustness: tuple[tuple[str, float, float], ...] = (
         ("car-body mass -20 %", 0.8, 1.0), ("car-body mass +20 %", 1.2, 1.0),
@@ -138,6 +146,11 @@ class ValidationConfig:
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise InputError(f"validation {name} = {v!r}: expected a positive number")
+        if not (np.isfinite(self.formulation_check_s) and self.formulation_check_s >= 0):
+            raise InputError(f"validation formulation_check_s = {self.formulation_check_s!r}: "
+                             "expected a number >= 0 [s] (0: no check)")
+        for name in self.formulation_check_schemes:
+            scheme_of(name)      # an unknown scheme is an InputError naming it
         ratio = 1.0 / (self.fs_hz * self.fmbs_step_s)
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise InputError(f"controller rate {self.fs_hz:g} Hz and 3-D step "
@@ -209,6 +222,9 @@ def _cases(cfg: ValidationConfig, vehicle: Vehicle,
             history = carbody == "beam" and at == cfg.speed_kmh
             out.append(case("ninedof", scheme, "hinf", cfg.hinf_sf, at, carbody=carbody,
                             history=history))
+    if cfg.vehicle_formulation == "linearised" and cfg.formulation_check_s > 0:
+        out += check_cases(case, cfg.formulation_check_schemes, cfg.hinf_sf, cfg.speed_kmh,
+                           min(cfg.formulation_check_s, cfg.duration_s))
     return out
 
 
@@ -255,6 +271,7 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     result = _assemble(cfg, cases, records, ninedof)
     add_matched(result, ninedof_fe, matched)
     result["model_differences"] = model_differences(vehicle, cfg.flexible)
+    result["formulation_check"] = check_record(cases, records)
     result["metadata"] = {
         "validation": VALIDATION_TAG, "vehicle": vehicle.name, "vehicle_source": vehicle.source,
         "track": track_spec, "config": asdict(cfg), "cases_total": len(cases),
