@@ -200,7 +200,8 @@ def replay(cases: list[Case], runner: work.ValidationRunner, design_s: dict, cas
               lambda idx: all(cases[i].design is None or cases[i].design in cache
                               for i in idx),
               lambda idx: ([cases[i] for i in idx], [None] * len(idx)),
-              lambda idx, recs: done.update(idx))
+              lambda idx, recs: done.update(idx),
+              cost=lambda idx: sum(runner.cost(cases[i]) for i in idx))
     span = clock["now"]
     return {"makespan_s": span, "busy_s": clock["busy"], "idle_s": slots * span - clock["busy"],
             "last_design_known_s": clock["designs_known"], "cases_done": len(done)}

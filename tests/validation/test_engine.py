@@ -214,7 +214,13 @@ def test_study_and_validation_go_through_the_one_runner(vehicle, monkeypatch, tm
         assert len({c.key() for c in cases}) == len(cases)
     # 1 passive + 4 schemes x 2 controllers x 2 SF + 4 response-time cases
     assert len(study_cases) == 1 + 16 + 4
-    assert {c.kind for c in val_cases} == {"speed", "baseline", "robustness", "ninedof"}
+    assert {c.kind for c in val_cases} == {"speed", "baseline", "robustness", "ninedof",
+                                           "formulation"}
+    # the formulation check's multibody runs are the longest tasks: they start first
+    check = [c for c in val_cases if c.kind == "formulation"]
+    slow = [val_runner.cost(c) for c in check if c.option("formulation") == "multibody"]
+    assert len(slow) == 3 and min(slow) > max(val_runner.cost(c) for c in val_cases
+                                              if c.kind != "formulation")
     # the active and semi-active scheme of a stage share one design key
     keys = {c.design for c in study_cases if c.design is not None}
     assert len(keys) == 2 * 2 * 2 + 2
@@ -266,3 +272,27 @@ def test_a_case_warning_names_the_case_and_is_not_lost_on_failure(vehicle, marks
     assert len(texts) == 2 and texts[0] == texts[1]
     assert texts[0] == f"{case.label()}: the linear contact pulls"
     assert "hinf SF 1 at 140 km/h" in texts[0] and case.scheme.name in texts[0]
+
+
+def test_the_scheduler_starts_the_costliest_ready_task_first():
+    from railride.validation.runner import _schedule
+
+    started: list = []
+
+    class Fut:
+        def __init__(self, item):
+            self.item = item
+
+        def result(self):
+            return [None] * len(self.item)
+
+    def submit(kind, *args):
+        started.append(args[0] if kind == "design" else tuple(c for c in args[0]))
+        return Fut(args[0])
+
+    batches = [[0], [1, 2], [3], [4]]
+    cost = {0: 1.0, 1: 1.0, 2: 1.0, 3: 5.0, 4: 0.5}
+    _schedule(submit, lambda fs: fs[:1], 1, [("design-a",)], batches, lambda k, m: None,
+              lambda idx: True, lambda idx: (idx, [None] * len(idx)), lambda idx, r: None,
+              cost=lambda idx: sum(cost[i] for i in idx))
+    assert started == [("design-a",), (3,), (1, 2), (0,), (4,)]

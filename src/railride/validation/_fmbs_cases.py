@@ -74,6 +74,16 @@ class ValidationRunner(Runner):
             return None
         return (case.variant, case.speed_kmh, case.scheme.stage)
 
+    def cost(self, case: Case) -> float:
+        """Simulated time against the job's records, 20 times more for a multibody run
+        among linearised ones (the formulation check: about 1x against 20-30x real
+        time), so that those start first."""
+        s: ValidationSetup = case.setup
+        length = s.lead_in_s + case.option("duration_s", s.duration_s)
+        multibody = (case.option("formulation", s.vehicle_formulation) == "multibody"
+                     and s.vehicle_formulation != "multibody")
+        return (20.0 if multibody else 1.0) * length / (s.lead_in_s + s.duration_s)
+
     def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
         return [labelled_warnings(c, run_ninedof_case if c.kind == "ninedof"
                                   else run_fmbs_case, d)

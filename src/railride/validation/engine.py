@@ -274,6 +274,11 @@ class Runner:
         """Cases with the same (not ``None``) batch are simulated by one call."""
         return None
 
+    def cost(self, case: Case) -> float:
+        """Expected time of simulating ``case`` relative to a typical case of the study
+        (default 1): the longest tasks start first, so that none is left for the end."""
+        return 1.0
+
     def simulate(self, cases: Sequence[Case], designs: Sequence[Any]) -> list[dict[str, Any]]:
         """Result records of ``cases`` (``designs[i]``: case i's design, a
         :class:`DesignFailure`, or ``None`` without a design)."""

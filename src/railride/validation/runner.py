@@ -187,7 +187,8 @@ def run_cases(cases: Sequence[Case], runner: Runner, store: CaseStore | None = N
                 _schedule(lambda kind, *a: pool.submit(
                     _design_task if kind == "design" else _simulate_task, *a),
                     lambda fs: wait(fs, return_when=FIRST_COMPLETED)[0], n,
-                    chains, batches, register, ready, task, finish)
+                    chains, batches, register, ready, task, finish,
+                    cost=lambda idx: sum(runner.cost(cases[i]) for i in idx))
     finally:
         dbar.close()
         cbar.close()
@@ -203,9 +204,12 @@ def run_cases(cases: Sequence[Case], runner: Runner, store: CaseStore | None = N
 
 def _schedule(submit: Callable[..., Any], wait_first: Callable[[Any], Any], slots: int,
               chains: list[tuple[DesignKey, ...]], batches: list[list[int]],
-              register: Callable, ready: Callable, task: Callable, finish: Callable) -> None:
+              register: Callable, ready: Callable, task: Callable, finish: Callable,
+              cost: Callable[[list[int]], float] = len) -> None:
     """At most ``slots`` tasks in flight, so a batch that becomes ready is not queued behind
-    dozens of short runs: chains first, then batches of several cases, then single ones."""
+    dozens of short runs: chains first, then the ready batches by decreasing ``cost``
+    (default: their number of cases; the runner's :meth:`~railride.validation.engine.
+    Runner.cost` in :func:`run_cases`)."""
     futs: dict[Any, tuple[str, Any]] = {}
     queue: list[tuple[str, Any]] = [("design", keys) for keys in chains]
     waiting = list(batches)
@@ -214,7 +218,7 @@ def _schedule(submit: Callable[..., Any], wait_first: Callable[[Any], Any], slot
         for idx in waiting:
             (queue.append(("sim", idx)) if ready(idx) else later.append(idx))
         waiting = later
-        queue.sort(key=lambda t: (t[0] != "design", t[0] == "sim" and len(t[1]) == 1))
+        queue.sort(key=lambda t: (t[0] != "design", 0.0 if t[0] == "design" else -cost(t[1])))
         while queue and len(futs) < slots:
             kind, item = queue.pop(0)
             args = (item,) if kind == "design" else task(item)
