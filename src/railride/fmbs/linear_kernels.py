@@ -178,6 +178,22 @@ def dense_chunk(phi, w, z, rows, cols, cols_end, up, low, k_f, rods, foh, F, Z, 
 
 
 @njit(**_JIT)
+def _free_step(ad, lam_re, lam_im, x, w_j, z):
+    """``z = ad @ x + w_j`` (dense plant, ``lam`` empty) or, in modal coordinates
+    ``x = [Re zm, Im zm]``, ``z = lam zm + w_j`` (``ad`` empty)."""
+    nz = lam_re.size
+    if nz:
+        for q in range(nz):
+            zr, zi = x[q], x[nz + q]
+            z[q] = lam_re[q] * zr - lam_im[q] * zi + w_j[q]
+            z[nz + q] = lam_im[q] * zr + lam_re[q] * zi + w_j[nz + q]
+    else:
+        _mv(ad, x, z)
+        for i in range(z.size):
+            z[i] += w_j[i]
+
+
+@njit(**_JIT)
 def _law(u, v, kind, d_min, d_max, c_dem):
     """The controller's semi-active law on the reference forces ``u`` (in place) at the
     device velocities ``v``: Eq. 9 as a force (``kind`` 1), or the valve's demanded
@@ -199,15 +215,20 @@ def _law(u, v, kind, d_min, d_max, c_dem):
 
 
 @njit(**_JIT)
-def controller_chunk(ad, w, x, bw0, rows, cols, cols_end, up, low, k_f, rods, foh,
+def controller_chunk(ad, lam_re, lam_im, w, x, bw0, rows, cols, cols_end, up, low, k_f, rods, foh,
                      m_x, yo, m_c, m_e, every,
                      ka, kby, kbu, kc, kdy, na, iv, kind, d_min, d_max, use_bu, s, c_dem,
                      valve, v_min, v_max, pole, coef, be0, be1, ce_x, ce_be1, pick, split,
-                     f_el, command, X, F, cmd_rec, coef_rec, c0):
-    """Steps ``c0 .. c0 + len(w) - 1`` of the dense plant ``x`` (in place) with a
+                     f_el, command, X, x_row0, F, cmd_rec, coef_rec, c0):
+    """Steps ``c0 .. c0 + len(w) - 1`` of the plant ``x`` (in place) with a
     :class:`railride.control.Controller` sampled every ``every`` steps: the loop of
     :func:`railride.fmbs.linear_run.run_linearised` for controllers it calls through
     ``step`` (module docstring).
+
+    The plant is dense (``ad``; ``lam_re``, ``lam_im`` empty) or modal (``x = [Re zm, Im
+    zm]``, eigenvalues ``lam``, ``ad`` empty), and every matrix reading the state or
+    driving it is given in the same coordinates (for the modal plant in the real form of
+    :func:`modal_chunk`); the states go to ``X[k + 1 - x_row0]``.
 
     Controller: state ``s``, matrices ``ka, kby, kbu, kc, kdy``, ``na`` acceleration
     inputs, device velocities at ``iv`` of the measurements, law ``kind`` with limits
@@ -282,9 +303,7 @@ def controller_chunk(ad, w, x, bw0, rows, cols, cols_end, up, low, k_f, rods, fo
                 coef_rec[k + 1, i] = coef[i]
             for i in range(n_el):
                 sc[i] = split * coef[pick[i]]
-            _mv(ad, x, z)
-            for i in range(nx):
-                z[i] += w[j, i]
+            _free_step(ad, lam_re, lam_im, x, w[j], z)
             _mv_add(be0, f_el, z)
             _mv_add(cols, f, z)
             if foh:
@@ -303,9 +322,7 @@ def controller_chunk(ad, w, x, bw0, rows, cols, cols_end, up, low, k_f, rods, fo
                 f_el[i] = sc[i] * v_e[i]
             _mv_add(be1, f_el, z)
         else:
-            _mv(ad, x, z)
-            for i in range(nx):
-                z[i] += w[j, i]
+            _free_step(ad, lam_re, lam_im, x, w[j], z)
             _mv_add(bw0, command, z)
             _mv_add(cols, f, z)
             if foh:
@@ -316,7 +333,7 @@ def controller_chunk(ad, w, x, bw0, rows, cols, cols_end, up, low, k_f, rods, fo
                 _mv_add(cols_end, f_end, z)
         for i in range(nx):
             x[i] = z[i]
-            X[k + 1, i] = z[i]
+            X[k + 1 - x_row0, i] = z[i]
 
 
 def controller_arrays(controller) -> tuple:
