@@ -118,6 +118,18 @@ def test_mixed_batch_equals_single_runs(plants, inputs, lqg_semi, lqg_semi_prima
         for yb, y1 in zip(batch[i].y, one.y):
             np.testing.assert_allclose(yb, y1, rtol=0, atol=1e-9 * np.abs(y1).max())
         assert (batch[i].c is None) == (one.c is None) == (not c.controller.semi_active.is_valve)
+    # the compiled loop (railride.control.semi_active_kernel) against the numpy loop, with a
+    # linear (full-active) case in the batch too
+    cases.append(ClosedLoopCase(plants["semi-active-secondary"],
+                                lqg_semi.with_semi_active(None)))
+    names.append(["acc_centre", "force_s1"])
+    P.append(P[0])
+    fast, ref = (_batch_loop(cases, P, w, names, compiled=flag) for flag in (True, False))
+    for a, b in zip(fast, ref):
+        np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-12 * np.abs(b.u).max())
+        np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-12 * np.abs(b.y).max())
+        if b.c is not None:
+            np.testing.assert_allclose(a.c, b.c, rtol=0, atol=1e-12 * np.abs(b.c).max())
 
 
 def test_batched_loop_equals_modal_closed_loop_for_a_linear_case(plants, inputs, lqg_semi):

@@ -89,9 +89,11 @@ def _batch_commands(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePl
 
 
 def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant],
-                w: np.ndarray, outputs: Sequence[Sequence[str]] | None = None
-                ) -> list[_Trace]:
-    """All cases in one batched time loop.
+                w: np.ndarray, outputs: Sequence[Sequence[str]] | None = None,
+                compiled: bool = True) -> list[_Trace]:
+    """All cases in one batched time loop (``compiled``: the steps in
+    :func:`railride.control.semi_active_kernel.batch_steps`, else in numpy, the
+    reference).
 
     ``plants`` are the cases' sampled plants (:meth:`ControlPlant.discretise`); a valve-mode
     case runs on :func:`valve_plant` of its plant instead (module docstring). Per case the
@@ -200,7 +202,14 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         cfout = np.zeros((N, B, 2, nu))
     g = Gw @ w[:, 0]                            # sample 0: state at rest
     gy = slice(n, n + 2 * nu)
-    for k in range(N):
+    if compiled:
+        from .semi_active_kernel import batch_steps
+
+        batch_steps(np.ascontiguousarray(Mbig), np.ascontiguousarray(R),
+                    np.ascontiguousarray(g), d_lo, d_hi, np.ascontiguousarray(a_lag[:, 0]),
+                    linear, np.array(valve, dtype=bool), any_valve, wT, n, nu, ny, c, out, yout,
+                    cfout if any_valve else np.zeros((0, B, 2, nu)))
+    for k in range(N if not compiled else 0):
         r, v = g[:, :nu], g[:, nu:]
         if any_valve:
             np.multiply(c, v, out=f)            # F[k] = c[k] vrel[k] (unused if no valve)

@@ -32,7 +32,7 @@ import math
 import numpy as np
 from numba import njit
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+from .._numba import JIT as _JIT, mv as _mv, mv_add as _mv_add
 
 ROD_COLUMNS = 11
 """Columns of the rod table (``Corrections.rod_table``): end offset ``L a`` (3), axis ``a``
@@ -63,26 +63,6 @@ def correction_forces(y, k, up, low, k_f, rods, out):
         out[b] = r0 * c_r + rods[i, 3] * c_a + t0_l * d0
         out[b + 1] = r1 * c_r + rods[i, 4] * c_a + t0_l * d1
         out[b + 2] = r2 * c_r + rods[i, 5] * c_a + t0_l * d2
-
-
-@njit(fastmath={"reassoc", "contract"}, **_JIT)
-def _mv(a, x, out):
-    """``out = a @ x`` (real; the sums reassociated, so that they vectorise, as BLAS does)."""
-    for i in range(a.shape[0]):
-        s = 0.0
-        for j in range(a.shape[1]):
-            s += a[i, j] * x[j]
-        out[i] = s
-
-
-@njit(fastmath={"reassoc", "contract"}, **_JIT)
-def _mv_add(a, x, out):
-    """``out += a @ x`` (real, as :func:`_mv`)."""
-    for i in range(a.shape[0]):
-        s = 0.0
-        for j in range(a.shape[1]):
-            s += a[i, j] * x[j]
-        out[i] += s
 
 
 @njit(**_JIT)
