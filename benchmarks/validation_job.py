@@ -247,7 +247,14 @@ def main() -> None:
     by_case: dict[str, list[tuple[float, float]]] = defaultdict(list)
     all_calls: dict[tuple[str, ...], list[float]] = defaultdict(list)
     designs: dict = {}
-    scale = (cfg.lead_in_s + args.job_duration_s) / (cfg.lead_in_s + cfg.duration_s)
+    def scale(c: Case) -> float:
+        """Stepping of ``c`` in the job against here: its record there (the formulation
+        check's own, at most the job's) over its record here."""
+        here = c.option("duration_s", cfg.duration_s)
+        there = (min(cfg.formulation_check_s, args.job_duration_s) if c.kind == "formulation"
+                 else args.job_duration_s)
+        return (cfg.lead_in_s + there) / (cfg.lead_in_s + here)
+
     with timers.installed():
         keys = list(dict.fromkeys(c.design for c in cases if c.design is not None))
         for k in keys:
@@ -268,7 +275,7 @@ def main() -> None:
             wall = time.perf_counter() - t
             calls = timers.take()
             step = stepping_s()
-            case_s[c.key()] = wall + (scale - 1.0) * step
+            case_s[c.key()] = wall + (scale(c) - 1.0) * step
             by_case[case_label(c)].append((wall, step))
             for p, v in calls.items():
                 all_calls[("cases",) + p].extend(v)

@@ -75,6 +75,8 @@ def test_same_seed_same_result(tmp_path):
     (["validate", "--quick", "--track-psd", "nope"], "nope"),
     (["validate", "--quick", "--jobs", "0"], "--jobs"),
     (["validate", "--quick", "--formulation-check-s", "-1"], "--formulation-check-s"),
+    (["validate", "--quick", "--vehicle-formulation", "multibody", "--formulation-check-s", "5"],
+     "nothing to check"),
     (["ninedof", "--vehicle", "/nonexistent/car.toml"], "car.toml"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, fragment):

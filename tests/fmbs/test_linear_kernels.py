@@ -53,3 +53,31 @@ def test_compiled_controller_loop_equals_the_controller_stepped_in_python(vehicl
     if case == "valve":
         f, v = fast["force_s1"], fast["vrel_s1"]
         assert np.all(f * v >= 0.0) and np.max(np.abs(f)) > 100.0      # never pushes
+
+
+def test_a_run_after_the_warm_up_compiles_nothing(vehicle, track, speed):
+    # the loops are loaded before a run's clock starts: the run's timing is its stepping
+    from railride.fmbs import linear_kernels as lk
+
+    lk.warm_up()
+    kernels = (lk.modal_chunk, lk.dense_chunk, lk.controller_chunk)
+    before = [len(k.signatures) for k in kernels]
+    plant = ControlPlant.from_vehicle(vehicle, "semi-active-secondary")
+    ctrl = design_lqg(plant, 1.0, 1.0 / STEP)
+    _run(vehicle, track, speed, Controller(ctrl), "secondary")                      # valve
+    _run(vehicle, track, speed, Controller(ctrl.with_semi_active(None)), "secondary")  # fused
+    settings = SolverSettings(step_s=STEP, vehicle_formulation="linearised")
+    simulate_track(vehicle, track, speed, duration_s=0.5, lead_in_s=0.2, flexible=False,
+                   settings=settings)                                                  # passive
+    assert [len(k.signatures) for k in kernels] == before
+
+
+def test_a_controller_for_other_devices_is_a_clear_error(vehicle, track, speed):
+    from railride.errors import InputError
+
+    ctrl = design_lqg(ControlPlant.from_vehicle(vehicle, "semi-active-secondary"), 1.0,
+                      1.0 / STEP)
+    law = ctrl.semi_active
+    forced = ctrl.with_semi_active(SemiActiveLaw(law.d_min, law.d_max, lag="force"))
+    with pytest.raises(InputError, match="controller commands 2 devices .*the stage has 4"):
+        _run(vehicle, track, speed, Controller(forced), "primary")

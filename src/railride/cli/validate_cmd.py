@@ -72,6 +72,10 @@ def run(args: argparse.Namespace) -> int:
         if not (math.isfinite(args.formulation_check_s) and args.formulation_check_s >= 0):
             raise InputError(f"--formulation-check-s = {args.formulation_check_s:g}: expected "
                              "a record length >= 0 [s] (0: no check)")
+        if args.vehicle_formulation == "multibody" and args.formulation_check_s > 0:
+            raise InputError("--formulation-check-s checks the linearised formulation; with "
+                             "--vehicle-formulation multibody there is nothing to check "
+                             "(omit it, or give 0)")
         over["formulation_check_s"] = args.formulation_check_s
     cfg = ValidationConfig.quick(**over) if args.quick else ValidationConfig(**over)
     if args.jobs is not None and args.jobs < 1:
@@ -92,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         write_json_atomic(args.json, {k: result[k] for k in (
             "speed_kmh", "ninedof", "fmbs", "agreement_below_15hz", "ninedof_fe",
-            "agreement_below_15hz_fe", "model_differences", "controllers")} | {
+            "agreement_below_15hz_fe", "model_differences", "controllers",
+            "formulation_check")} | {
             "metadata": result["metadata"]})
     return 0

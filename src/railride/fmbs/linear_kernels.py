@@ -297,6 +297,10 @@ def controller_chunk(ad, lam_re, lam_im, w, x, bw0, rows, cols, cols_end, up, lo
                     sys[a, b] = -ce_be1[a, b] * sc[b]
                 sys[a, a] += 1.0
             _mv(ce_x, z, rhs)
+            if not np.all(np.isfinite(rhs)):   # diverged: the caller's chunk check says so
+                for i in range(nx):
+                    x[i] = np.nan
+                return
             v_e = np.linalg.solve(sys, rhs)
             for i in range(n_el):
                 f_el[i] = sc[i] * v_e[i]
@@ -333,3 +337,27 @@ def controller_arrays(controller) -> tuple:
             0.0 if law is None else float(law.d_min), 0.0 if law is None else float(law.d_max),
             bool(np.any(m.Bu)), np.array(controller.state, dtype=float),
             controller.demanded_coefficient)
+
+
+_WARM = {"done": False}
+
+
+def warm_up() -> None:
+    """Load (or, in a fresh environment, compile) the three loops once in this process,
+    with the argument types their callers pass and no steps, so that a run's timing is
+    its stepping alone (``tests/fmbs/test_linear_kernels.py`` checks that a run then adds
+    no signature)."""
+    if _WARM["done"]:
+        return
+    a1, a2 = np.zeros(0), np.zeros((0, 0))
+    i1 = np.zeros(0, dtype=np.int64)
+    lim = np.zeros((1, 4))
+    corr = (lim, lim, 0.0, np.zeros((0, ROD_COLUMNS)))
+    modal_chunk(a1, a1, a2, a2, a2, a2, a2, a2, a1, a2, a1, 0, 0, *corr, a2, False, a2, a2,
+                a2, 0)
+    dense_chunk(a2, a2, a1, a2, a2, a2, *corr, False, a2, a2, 0)
+    controller_chunk(a2, a1, a1, a2, a1, a2, a2, a2, a2, *corr, False, a2, a2, a2, a2, 1,
+                     a2, a2, a2, a2, a2, 0, i1, LAW_NONE, 0.0, 0.0, False, a1, a1,
+                     False, 0.0, 0.0, 0.0, a1, a2, a2, a2, a2, i1, 0.5, a1, a1, a2, 0, a2,
+                     a2, a2, 0)
+    _WARM["done"] = True

@@ -211,6 +211,9 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     Sae = minv @ b_el if valve else np.zeros((n, 0))
     off = rail_offsets(rails, fm)
     corr = corrections(fm, lin, rails, nx, A, h)
+    from .linear_kernels import warm_up
+
+    warm_up()        # numba's import and cache load (or compile): setup, not stepping
     setup_s = _time.perf_counter() - t_build
 
     # ---- the loop -------------------------------------------------------------------------
@@ -233,6 +236,10 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
         # sensors read them)
         m_c = ca @ corr.accel if corr.accel is not None else np.zeros((len(ca), 0))
         controller = act.controller
+        if _plain_controller(controller) and controller.matrices.C.shape[0] != nd:
+            raise InputError(f"controller commands {controller.matrices.C.shape[0]} devices "
+                             f"({', '.join(controller.matrices.devices)}); the stage has {nd}: "
+                             f"{', '.join(act.devices)}")
         if hasattr(controller, "reset"):
             controller.reset()
         cmd_rec = np.zeros((n_steps + 1, nd))
@@ -359,7 +366,7 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                                      coef_rec, c0)
                     if modal is not None:
                         X[c0 + 1:c1 + 1] = buf[1:c1 - c0 + 1] @ v_back
-                    if not check(X[c1]):
+                    if not (np.all(np.isfinite(x_k)) and check(X[c1])):
                         raise Diverged(c1)
                     continue
                 w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T

@@ -334,7 +334,9 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "and modal coordinates (small rotations); passive and the best scheme.", "",
             _comfort_map_table(result), "",
             "## Formulation check: the linearised 3-D run against the multibody run", "",
-            check_table(result.get("formulation_check")), "", "## Figures", "",
+            check_table(result.get("formulation_check"),
+                        meta.get("config", {}).get("vehicle_formulation", "linearised")), "",
+            "## Figures", "",
             *[f"![{p.stem}]({p.name})" for p in figs], "",
             f"Wall time {meta.get('wall_time_s', 0):.0f} s; versions: {meta.get('versions', {})}.",
             ""]

@@ -171,6 +171,8 @@ class Case:
             parts.append(f"at {self.speed_kmh:g} km/h")
         if self.tr_s is not None:
             parts.append(f"response {self.tr_s * 1e3:g} ms")
+        if self.option("formulation") is not None:
+            parts.append(f"({self.option('formulation')})")
         text = " ".join(parts)
         return text if self.variant is None else f"{text}, {self.variant.name}"
 

@@ -73,21 +73,26 @@ def check_record(cases: Sequence[Case], records: Sequence[dict[str, Any]]
     within = all("deviation" in r and all(abs(d) <= BOUND for d in r["deviation"].values())
                  for r in schemes.values())
     if not within:
-        what = (f"{worst[0] * 100:+.2f} % ({worst[1]}, {worst[2]})" if worst[1]
-                else "not computed (a run failed)")
-        warnings.warn(f"formulation check: the linearised run's Wk RMS against the multibody "
-                      f"run's {what}, beyond {BOUND * 100:.1f} %: run the job with "
+        problems = [f"{scheme}: {form} run failed ({msg})"
+                    for scheme, r in schemes.items() for form, msg in r.get("failed", {}).items()]
+        problems += [f"{scheme}, {p}: {d * 100:+.2f} %" for scheme, r in schemes.items()
+                     for p, d in r.get("deviation", {}).items() if not abs(d) <= BOUND]
+        warnings.warn("formulation check: the linearised run against the multibody run, "
+                      + "; ".join(problems) + f" (bound {BOUND * 100:.1f} %): run the job with "
                       "--vehicle-formulation multibody for the reference", UserWarning,
                       stacklevel=2)
     return {"duration_s": duration, "reference": "multibody", "bound": BOUND,
             "within_bound": within, "max_abs_deviation": abs(worst[0]), "schemes": schemes}
 
 
-def check_table(check: dict[str, Any] | None) -> str:
-    """Markdown of :func:`check_record` (a sentence if there is no check)."""
+def check_table(check: dict[str, Any] | None, formulation: str = "linearised") -> str:
+    """Markdown of :func:`check_record` (a sentence if there is no check; ``formulation``:
+    the one the job's 3-D cases ran)."""
     if not check:
-        return ("The 3-D cases ran with Exudyn's multibody integration (the reference); no "
-                "formulation check.")
+        if formulation == "multibody":
+            return ("The 3-D cases ran with Exudyn's multibody integration (the reference); "
+                    "no formulation check.")
+        return "The 3-D cases ran linearised; the formulation check was switched off."
     lines = ["| scheme | multibody Wk front / centre / rear [m/s²] | linearised | deviation | "
              "real-time factor multibody / linearised |", "|---|---|---|---|---|"]
 

@@ -148,6 +148,9 @@ def run_cases(cases: Sequence[Case], runner: Runner, store: CaseStore | None = N
                 disable=not progress)
     built0 = cache.built
 
+    def cost(idx: list[int]) -> float:
+        return sum(runner.cost(cases[i]) for i in idx)
+
     def register(keys: tuple[DesignKey, ...], made: list[Any]) -> None:
         cache.add(keys, made)
         dbar.update(len(keys))
@@ -173,7 +176,7 @@ def run_cases(cases: Sequence[Case], runner: Runner, store: CaseStore | None = N
             pass
         elif scheduler:
             _run_dask(runner, chains, batches, scheduler, connect_timeout_s, register,
-                      ready, task, finish)
+                      ready, task, finish, cost)
         elif n <= 1 or len(todo) == 1:
             with _threads(runner):
                 for keys in chains:
@@ -187,8 +190,7 @@ def run_cases(cases: Sequence[Case], runner: Runner, store: CaseStore | None = N
                 _schedule(lambda kind, *a: pool.submit(
                     _design_task if kind == "design" else _simulate_task, *a),
                     lambda fs: wait(fs, return_when=FIRST_COMPLETED)[0], n,
-                    chains, batches, register, ready, task, finish,
-                    cost=lambda idx: sum(runner.cost(cases[i]) for i in idx))
+                    chains, batches, register, ready, task, finish, cost=cost)
     finally:
         dbar.close()
         cbar.close()
@@ -231,7 +233,8 @@ def _schedule(submit: Callable[..., Any], wait_first: Callable[[Any], Any], slot
 
 
 def _run_dask(runner: Runner, chains: list, batches: list, address: str, timeout_s: float,
-              register: Callable, ready: Callable, task: Callable, finish: Callable) -> None:
+              register: Callable, ready: Callable, task: Callable, finish: Callable,
+              cost: Callable[[list[int]], float] = len) -> None:
     try:
         from distributed import Client, wait as dask_wait
     except ImportError:
@@ -246,7 +249,7 @@ def _run_dask(runner: Runner, chains: list, batches: list, address: str, timeout
         slots = max(1, sum(client.nthreads().values()))
         _schedule(lambda kind, *a: client.submit(_remote, runner, kind, *a, pure=False),
                   lambda fs: dask_wait(fs, return_when="FIRST_COMPLETED").done, slots,
-                  chains, batches, register, ready, task, finish)
+                  chains, batches, register, ready, task, finish, cost=cost)
     finally:
         client.close()
 
