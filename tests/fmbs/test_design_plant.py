@@ -14,7 +14,7 @@ from railride.fmbs.design_plant import (BAND_HZ, ReducedPlant3D, io_scales, redu
                                         reduced_plant_of, track_input_matrices, vehicle_plant)
 from railride.fmbs.linear_plant import linear_vehicle
 from railride.ninedof.model import LinearSystem
-from railride.validation._fmbs_cases import ZeroForce
+from railride.validation._fmbs_cases import zero_force
 
 SPEED = 120 / 3.6
 
@@ -29,7 +29,7 @@ def _response(A, B, C, D, f_hz):
 def flexible_case(vehicle):
     """The flexible vehicle of the validation, its full plant and the design model."""
     fm = FmbsVehicle(vehicle, SPEED, modal_basis(vehicle),
-                     actuators=ActuatorInput(ZeroForce(2, 1e-3), "secondary"))
+                     actuators=ActuatorInput(zero_force(2, 1e-3), "secondary"))
     lin = linear_vehicle(fm)
     full = vehicle_plant(fm, "secondary", lin)
     plant = reduced_plant_of(fm, "active-secondary", lin)
@@ -42,7 +42,7 @@ def test_rail_lift_lifts_the_vehicle_rigidly(vehicle):
     same for the damping (exact for the linear contact, up to Exudyn's differentiation;
     rigid car body, whose coordinates are the independent ones)."""
     fm = FmbsVehicle(vehicle, SPEED, False,
-                     actuators=ActuatorInput(ZeroForce(2, 1e-3), "secondary"))
+                     actuators=ActuatorInput(zero_force(2, 1e-3), "secondary"))
     lin = linear_vehicle(fm)
     assert np.allclose(lin.basis, np.eye(lin.n))
     bz, bdz = track_input_matrices(fm, lin)

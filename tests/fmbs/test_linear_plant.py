@@ -10,7 +10,7 @@ from railride.fmbs import ActuatorInput, FmbsVehicle
 from railride.fmbs.eigen import linearise
 from railride.fmbs.linear_plant import (damped_vehicle, linear_plant, linear_vehicle, sampled,
                                         _extension_rates, _pairs)
-from railride.validation._fmbs_cases import ZeroForce
+from railride.validation._fmbs_cases import zero_force
 from railride.vehicle import load_vehicle
 
 SPEED = 120 / 3.6
@@ -23,7 +23,7 @@ def vehicle():
 
 def _controlled(vehicle, stage):
     n = 2 if stage == "secondary" else 4
-    return FmbsVehicle(vehicle, SPEED, False, actuators=ActuatorInput(ZeroForce(n, 1e-3), stage))
+    return FmbsVehicle(vehicle, SPEED, False, actuators=ActuatorInput(zero_force(n, 1e-3), stage))
 
 
 @pytest.mark.parametrize("stage", ["secondary", "primary"])

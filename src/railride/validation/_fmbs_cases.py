@@ -34,9 +34,9 @@ from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, Validati
 from .engine import Case, DesignFailure, DesignKey, Runner, labelled_warnings
 
 __all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
-           "ValidationRunner", "ValidationSetup", "ZeroForce", "build_track", "design_key",
+           "ValidationRunner", "ValidationSetup", "build_track", "design_key",
            "design_plant", "for_scheme", "make_design", "ninedof_carbody", "run_fmbs_case",
-           "run_ninedof_case", "summarise", "vehicle_variant"]
+           "run_ninedof_case", "summarise", "vehicle_variant", "zero_force"]
 
 SCHEMES = SCHEME_NAMES
 PSD_MAX_HZ = 30.0
@@ -99,15 +99,16 @@ def _inputs(case: Case, vehicle: Vehicle, fs_hz: float):
     return run_inputs(s.track, speed, s.lead_in_s + duration, vehicle, fs_hz)
 
 
-class ZeroForce:
-    """A controller that commands no force: the scheme's residual-damping baseline."""
-
-    def __init__(self, n_devices: int, dt_s: float) -> None:
-        self.dt_s, self.n = dt_s, n_devices
-        self.measurement_names = ("acc_front", "acc_centre", "acc_rear")
-
-    def step(self, measurements: np.ndarray) -> np.ndarray:
-        return np.zeros(self.n)
+def zero_force(n_devices: int, dt_s: float) -> Controller:
+    """A controller that commands no force (the scheme's residual-damping baseline): a
+    :class:`railride.control.Controller` without states and with zero gains, so that the
+    runs step it as any linear controller (the linearised run fuses it into the plant)."""
+    sensors = ("acc_front", "acc_centre", "acc_rear")
+    n = int(n_devices)
+    return Controller(ControllerMatrices(
+        np.zeros((0, 0)), np.zeros((0, len(sensors))), np.zeros((0, n)), np.zeros((n, 0)),
+        np.zeros((n, len(sensors))), float(dt_s), sensors,
+        tuple(f"device{i + 1}" for i in range(n)), info={"controller": "zero"}))
 
 
 def summarise(result: SimulationResult, devices: tuple[str, ...], history: bool) -> dict[str, Any]:
@@ -172,7 +173,7 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
     actuators, devices, extra = None, (), {}
     if case.controller == "zero":
         devices = ControlPlant.from_vehicle(nominal, scheme).devices
-        actuators = ActuatorInput(ZeroForce(len(devices), 1.0 / setup.fs_hz),
+        actuators = ActuatorInput(zero_force(len(devices), 1.0 / setup.fs_hz),
                                   case.scheme.stage)
     elif case.scheme.mechatronic:
         if isinstance(design, DesignFailure):
