@@ -417,11 +417,14 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
     return _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
                    cmd_rec if act is not None else None,
                    coef_rec if valve else None, wall, cpu, setup_s,
-                   F_fl, F_c @ corr.accel.T if corr.accel is not None else None)
+                   F_fl, (F_c, corr.accel) if corr.accel is not None else None)
 
 
 def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, elements,
-            cmd_rec, coef_rec, wall, cpu, setup_s, F_fl, acc_c=None) -> SimulationResult:
+            cmd_rec, coef_rec, wall, cpu, setup_s, F_fl, held=None) -> SimulationResult:
+    """The run's result from its states ``X``; ``held``: the flange and rod forces held
+    over each step and their generalised accelerations per unit force, ``(F_c, accel)``,
+    or None."""
     h, every = fm.settings.step_s, fm.settings.output_every
     n = lin.n
     idx = np.arange(0, X.shape[0], every)
@@ -438,21 +441,23 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
     Y = Xs @ jx.T
     Y += O @ (sm.jo + sm.ja @ Sao).T
     Y += sm.y0
-    a_extra = None
-    if acc_c is not None:       # the flange and rod forces held over each step
-        a_extra = acc_c if every == 1 else acc_c[idx]
+    # forces acting beside the linear system, ``(forces, accelerations per unit force)``:
+    # their share of the readings is one product with the force history
+    extra = []
+    if held is not None:        # the flange and rod forces held over each step
+        F_c, accel = held
+        extra.append((F_c if every == 1 else F_c[idx], accel))
     if valve:
         ce = np.array([-lin.ext[e] for e in elements])
         pick = np.repeat(np.arange(len(act.devices)), 2)
-        a_el = (SPLIT * coef_rec[idx][:, pick] * (v @ ce.T)) @ Sae.T
-        a_extra = a_el if a_extra is None else a_extra + a_el
-    if a_extra is not None:
-        Y += a_extra @ sm.ja.T
+        extra.append((SPLIT * coef_rec[idx][:, pick] * (v @ ce.T), Sae))
+    for forces, accel in extra:
+        Y += forces @ (sm.ja @ accel).T
     # divergence: the generalised accelerations on every 20th sample and the last one
     probe = np.r_[0:Xs.shape[0]:20, Xs.shape[0] - 1]
     acc = Xs[probe] @ Sa.T + O[probe] @ Sao.T
-    if a_extra is not None:
-        acc += a_extra[probe]
+    for forces, accel in extra:
+        acc += forces[probe] @ accel.T
     if not (np.all(np.isfinite(Y)) and np.all(np.abs(acc) < DIVERGED_ACCELERATION_MPS2)):
         # an unstable loop grown for long: finite states, absurd (or overflowing) signals
         raise SolverError("linearised run of the 3-D vehicle diverged (unstable closed loop: "
