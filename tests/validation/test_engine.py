@@ -219,7 +219,7 @@ def test_study_and_validation_go_through_the_one_runner(vehicle, monkeypatch, tm
     # the formulation check's multibody runs are the longest tasks: they start first
     check = [c for c in val_cases if c.kind == "formulation"]
     slow = [val_runner.cost(c) for c in check if c.option("formulation") == "multibody"]
-    assert len(slow) == 3 and min(slow) > max(val_runner.cost(c) for c in val_cases
+    assert len(slow) == 5 and min(slow) > max(val_runner.cost(c) for c in val_cases
                                               if c.kind != "formulation")
     # the active and semi-active scheme of a stage share one design key
     keys = {c.design for c in study_cases if c.design is not None}

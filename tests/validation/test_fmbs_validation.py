@@ -51,9 +51,9 @@ def tiny(tmp_path_factory):
 
 
 def test_the_linearised_job_checks_itself_against_the_multibody_run(tiny):
-    # the job's 3-D cases ran linearised (the default); the passive car, active secondary
-    # and semi-active primary also ran with both formulations on the short record: the
-    # linearised run within the 0.5 % it was verified to
+    # the job's 3-D cases ran linearised (the default); the passive car and every scheme
+    # also ran with both formulations on the short record: the linearised run within the
+    # 0.5 % it was verified to
     out, cfg, _, _ = tiny
     data = json.loads((out / "validation.json").read_text())
     assert cfg.vehicle_formulation == "linearised"

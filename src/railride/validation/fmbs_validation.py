@@ -91,13 +91,13 @@ class ValidationConfig:
     suspension_formulation : ``"linear"`` (one linear element about the static state) or
         ``"connectors"`` (the reference), :class:`railride.fmbs.SolverSettings`
     vehicle_formulation : ``"linearised"`` (the default: the 3-D vehicle as a linear system
-        about its static state, 30-50 times faster; its accuracy in docs/speed.md, checked
+        about its static state, 23-34 times faster; its accuracy in docs/speed.md, checked
         in every job, ``formulation_check_s``) or ``"multibody"`` (Exudyn's time
         integration of the nonlinear vehicle, the reference)
     formulation_check_s : record length [s] (after the lead-in, at most ``duration_s``) on
         which a linearised job also runs the passive car and the schemes of
-        ``formulation_check_schemes`` with both formulations and reports the deviation
-        (:mod:`railride.validation.formulation_check`); 0: no check
+        ``formulation_check_schemes`` (default all) with both formulations and reports
+        the deviation (:mod:`railride.validation.formulation_check`); 0: no check
     semi_active_design : how a semi-active scheme gets its controller: ``"about-passive"``
         (default: its own design, made on the stage plant with the passive vehicle's damping,
         the device at that nominal coefficient plus the design's correction) or

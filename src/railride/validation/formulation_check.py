@@ -1,15 +1,14 @@
 """The linearised 3-D run checked against Exudyn's multibody run in every validation job.
 
 The validation runs its 3-D cases with the vehicle linearised about its static state
-(``vehicle_formulation="linearised"``, the default: 30-50 times faster than the multibody
-run, docs/speed.md) because its cases are ride-comfort runs on straight track, where the
-car body rotates by milliradians and the suspension strokes are millimetres. That is an
-argument about this vehicle on this track, so each job checks it: the passive car and
-two controlled schemes (an active and a semi-active valve one, each at its H-infinity
-design of the job) also run on a short record with both formulations, and the Wk RMS
-deviation of the linearised run from the multibody run is reported (section "Formulation
-check" of the report). Beyond :data:`BOUND` the job warns in one line and says how to run
-the reference.
+(``vehicle_formulation="linearised"``, the default: 23-34 times faster than the multibody
+run with or without a controller, docs/speed.md) because its cases are ride-comfort runs
+on straight track, where the car body rotates by milliradians and the suspension strokes
+are millimetres. That is an argument about this vehicle on this track, so each job checks
+it: the passive car and every scheme (at its H-infinity design of the job) also run on a
+short record with both formulations, and the Wk RMS deviation of the linearised run from
+the multibody run is reported (section "Formulation check" of the report). Beyond
+:data:`BOUND` the job warns in one line and says how to run the reference.
 """
 
 from __future__ import annotations
@@ -20,8 +19,11 @@ from typing import Any, Callable, Sequence
 
 from .engine import Case
 
-CHECK_SCHEMES = ("passive", "active-secondary", "semi-active-primary")
-"""Schemes the formulation check runs (at the design speed, H-inf SF of the job)."""
+CHECK_SCHEMES = ("passive", "active-secondary", "semi-active-secondary", "active-primary",
+                 "semi-active-primary")
+"""Schemes the formulation check runs (at the design speed, H-inf SF of the job): every
+one, since the controllers amplify small plant differences differently (the semi-active
+secondary valve run deviated most in ``benchmarks/fmbs.py --semi-active``)."""
 BOUND = 5.0e-3
 """Largest Wk RMS deviation of the linearised run from the multibody run [-] the check
 accepts without a warning (the 0.5 % to which the formulation was verified)."""
