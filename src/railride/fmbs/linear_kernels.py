@@ -361,3 +361,82 @@ def warm_up() -> None:
                      False, 0.0, 0.0, 0.0, a1, a2, a2, a2, a2, i1, 0.5, a1, a1, a2, 0, a2,
                      a2, a2, 0)
     _WARM["done"] = True
+
+
+def run_controller_loop(modal, ad, bo0, bo1, bw0, off, x, corr, meas, every, controller,
+                        valve, f_el, command, records, check) -> None:
+    """Every step of a run with a :class:`railride.control.Controller` compiled into the
+    loop (:func:`controller_chunk`), chunk by chunk as :func:`railride.fmbs.linear_run.
+    run_linearised` forms the rail-input terms; the controller's state is written back.
+
+    ``modal``: :func:`railride.fmbs.linear_loop.modal_form` of the sampled plant ``ad``
+    (the loop then runs on the modal plant in real form) or None (dense); ``bo0, bo1``
+    the rail offsets' columns of ``off``, ``bw0`` the command's; ``x`` the start state;
+    ``corr`` the :class:`~railride.fmbs.linear_loop.Corrections`; ``meas = (m_x, m_o,
+    m_c, m_e)`` the measurements per unit state, rail offset, held force and valve
+    element force; ``valve``: ``(valve, be0, be1, ce_x, ce_be1, pick)`` of a
+    :class:`~railride.control.actuators.SemiActiveValve` run or None; ``records = (X,
+    F_c, cmd_rec, coef_rec)`` filled in place. Raises
+    :class:`~railride.fmbs.linear_loop.Diverged` when ``check`` fails on a chunk's last
+    state (or the state is no longer finite)."""
+    from .linear_loop import CHUNK, Diverged
+    from .linear_system import SPLIT
+
+    X, F_c, cmd_rec, coef_rec = records
+    m_x, m_o, m_c, m_e = meas
+    nx, nd = ad.shape[0], command.size
+    n_steps = off.shape[0] - 1
+    foh = corr.cols_end is not None
+    k_ctrl = controller_arrays(controller)
+    if modal is not None:    # the plant in modal coordinates, real form (modal_chunk)
+        lam, V, Vi = modal
+
+        def reads(a):
+            p = a @ V
+            return np.ascontiguousarray(np.hstack([p.real, -p.imag]))
+
+        def drives(a):
+            q = Vi @ a
+            return np.ascontiguousarray(np.vstack([q.real, q.imag]))
+
+        k_free = (np.zeros((0, 0)), np.ascontiguousarray(lam.real),
+                  np.ascontiguousarray(lam.imag))
+        w_maps = (Vi @ bo0, Vi @ bo1)
+        v_back = np.ascontiguousarray(np.hstack([V.real, -V.imag]).T)
+        zm = Vi @ x
+        x_k = np.concatenate([zm.real, zm.imag])
+        buf = np.empty((CHUNK + 1, x_k.size))
+    else:
+        def reads(a):
+            return np.ascontiguousarray(a, dtype=float)
+
+        drives = reads
+        k_free = (reads(ad), np.zeros(0), np.zeros(0))
+        w_maps, x_k = (bo0, bo1), x
+    if valve is not None:
+        sv, be0, be1, ce_x, ce_be1, pick = valve
+        k_valve = (True, float(sv.law.d_min), float(sv.law.d_max), float(sv.a),
+                   sv.coefficient, drives(be0), drives(be1), reads(ce_x),
+                   np.ascontiguousarray(ce_be1), pick, SPLIT)
+    else:
+        k_valve = (False, 0.0, 0.0, 0.0, np.zeros(nd), drives(np.zeros((nx, 0))),
+                   drives(np.zeros((nx, 0))), reads(np.zeros((0, nx))), np.zeros((0, 0)),
+                   np.zeros(0, dtype=np.int64), SPLIT)
+    k_plant = (drives(bw0), reads(corr.rows), drives(corr.cols),
+               drives(corr.cols_end if foh else corr.cols))
+    k_meas = (reads(m_x), np.ascontiguousarray(m_c), np.ascontiguousarray(m_e))
+    k_corr = corr.kernel_args()
+    for c0 in range(0, n_steps, CHUNK):
+        c1 = min(n_steps, c0 + CHUNK)
+        w = off[c0:c1] @ w_maps[0].T + off[c0 + 1:c1 + 1] @ w_maps[1].T
+        if modal is not None:
+            w = np.hstack([w.real, w.imag])
+        rec, row0 = (X, 0) if modal is None else (buf, c0)
+        controller_chunk(*k_free, w, x_k, *k_plant, *k_corr, foh, k_meas[0],
+                         off[c0:c1] @ m_o.T, *k_meas[1:], every, *k_ctrl, *k_valve, f_el,
+                         command, rec, row0, F_c, cmd_rec, coef_rec, c0)
+        if modal is not None:
+            X[c0 + 1:c1 + 1] = buf[1:c1 - c0 + 1] @ v_back
+        if not (np.all(np.isfinite(x_k)) and check(X[c1])):
+            raise Diverged(c1)
+    controller.state = k_ctrl[11].copy()

@@ -312,63 +312,15 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
             foh = corr.cols_end is not None        # first-order hold of the corrections (rods)
             compiled = not fused and _plain_controller(controller)
             if compiled:      # the loop compiled with the controller in it (linear_kernels)
-                from .linear_kernels import controller_arrays, controller_chunk
+                from .linear_kernels import run_controller_loop
 
-                k_ctrl = controller_arrays(controller)
-                modal = modal_form(ad) if fm.settings.linear_modal else None
-                if modal is not None:    # the plant in modal coordinates, real form
-                    lam, V, Vi = modal
-
-                    def reads(a):
-                        p = a @ V
-                        return np.ascontiguousarray(np.hstack([p.real, -p.imag]))
-
-                    def drives(a):
-                        q = Vi @ a
-                        return np.ascontiguousarray(np.vstack([q.real, q.imag]))
-
-                    k_free = (np.zeros((0, 0)), np.ascontiguousarray(lam.real),
-                              np.ascontiguousarray(lam.imag))
-                    w_maps = (Vi @ bo0, Vi @ bo1)
-                    v_back = np.ascontiguousarray(np.hstack([V.real, -V.imag]).T)
-                    zm = Vi @ x
-                    x_k = np.concatenate([zm.real, zm.imag])
-                    buf = np.empty((CHUNK + 1, x_k.size))
-                else:
-                    def reads(a):
-                        return np.ascontiguousarray(a, dtype=float)
-
-                    drives = reads
-                    k_free = (reads(ad), np.zeros(0), np.zeros(0))
-                    w_maps, x_k = (bo0, bo1), x
-                if valve:
-                    k_valve = (True, float(sv.law.d_min), float(sv.law.d_max), float(sv.a),
-                               sv.coefficient, drives(be0), drives(be1), reads(ce_x),
-                               np.ascontiguousarray(ce_be1), pick, SPLIT)
-                else:
-                    k_valve = (False, 0.0, 0.0, 0.0, np.zeros(nd), drives(np.zeros((nx, 0))),
-                               drives(np.zeros((nx, 0))), reads(np.zeros((0, nx))),
-                               np.zeros((0, 0)), np.zeros(0, dtype=np.int64), SPLIT)
-                k_plant = (drives(bw0), reads(corr.rows), drives(corr.cols),
-                           drives(corr.cols_end if foh else corr.cols))
-                k_meas = (reads(m_x), np.ascontiguousarray(m_c), np.ascontiguousarray(m_e))
-                k_corr = corr.kernel_args()
-            for c0 in range(0, n_steps if not fused else 0, CHUNK):
+                run_controller_loop(
+                    modal_form(ad) if fm.settings.linear_modal else None, ad, bo0, bo1, bw0,
+                    off, x, corr, (m_x, m_o, m_c, m_e), ctrl_every, controller,
+                    (sv, be0, be1, ce_x, ce_be1, pick) if valve else None, f_el, command,
+                    (X, F_c, cmd_rec, coef_rec), check)
+            for c0 in range(0, n_steps if not compiled and not fused else 0, CHUNK):
                 c1 = min(n_steps, c0 + CHUNK)
-                if compiled:
-                    w = off[c0:c1] @ w_maps[0].T + off[c0 + 1:c1 + 1] @ w_maps[1].T
-                    if modal is not None:
-                        w = np.hstack([w.real, w.imag])
-                    rec, row0 = (X, 0) if modal is None else (buf, c0)
-                    controller_chunk(*k_free, w, x_k, *k_plant, *k_corr, foh, k_meas[0],
-                                     off[c0:c1] @ m_o.T, *k_meas[1:], ctrl_every, *k_ctrl,
-                                     *k_valve, f_el, command, rec, row0, F_c, cmd_rec,
-                                     coef_rec, c0)
-                    if modal is not None:
-                        X[c0 + 1:c1 + 1] = buf[1:c1 - c0 + 1] @ v_back
-                    if not (np.all(np.isfinite(x_k)) and check(X[c1])):
-                        raise Diverged(c1)
-                    continue
                 w = off[c0:c1] @ bo0.T + off[c0 + 1:c1 + 1] @ bo1.T
                 for k in range(c0, c1):
                     f_c = corr.forces(corr.rows @ x, k)      # the step's start value
@@ -409,8 +361,6 @@ def _run(fm, rails: RailInputs, lead_in_s: float, metadata: dict | None = None,
                           f"{DIVERGED_ACCELERATION_MPS2:g} m/s^2 or not finite)") from None
     wall = _time.perf_counter() - t0
     cpu = _time.process_time() - cpu0
-    if not fused and compiled:
-        controller.state = k_ctrl[11].copy()
     if not fused:
         F_c[-1] = corr.forces(corr.rows @ X[-1], n_steps)
     F_fl = -F_c[:, :4] if fm.flanges.enabled else None      # stop force, positive on the left
