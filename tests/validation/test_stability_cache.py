@@ -88,8 +88,10 @@ def test_controlled_cases_of_one_vehicle_speed_and_stage_run_in_one_task(vehicle
     for c in cases:
         groups[runner.batch(c)].append(c)
     alone = groups.pop(None)
-    assert {c.kind for c in alone} >= {"ninedof", "baseline"}
-    assert all(not c.scheme.mechatronic or c.kind in ("ninedof", "baseline") for c in alone)
+    assert {c.kind for c in alone} >= {"ninedof", "baseline", "formulation"}
+    # the formulation check's runs stand alone: no stability evidence, another formulation
+    assert all(not c.scheme.mechatronic or c.kind in ("ninedof", "baseline", "formulation")
+               for c in alone)
     for members in groups.values():
         assert len({(c.variant, c.speed_kmh, c.scheme.stage) for c in members}) == 1
         assert {c.scheme.name.startswith("semi-active") for c in members} == {True, False}
