@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from numba import njit
 
+from .control.actuators import ZERO_VELOCITY
+
 JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 """Options of every compiled loop of the package."""
 
@@ -31,3 +33,15 @@ def mv_add(a, x, out):
         for j in range(a.shape[1]):
             s += a[i, j] * x[j]
         out[i] += s
+
+
+@njit(**JIT)
+def valve_coefficient(r, v, d_min, d_max):
+    """One valve's demanded coefficient for the reference force ``r`` [N] at the relative
+    velocity ``v`` [m/s], in ``[d_min, d_max]`` [N s/m]: Eq. 9's target as a coefficient,
+    ``d_min`` at (about) zero velocity (:func:`railride.control.actuators.
+    semi_active_coefficient`, the numpy form)."""
+    c = d_min
+    if abs(v) > ZERO_VELOCITY:
+        c = r / v
+    return min(max(c, d_min), d_max)

@@ -1,4 +1,4 @@
-"""Helpers of the 3-D model tests (harmonic inputs, sine fits)."""
+"""Helpers of the 3-D model tests (harmonic inputs, sine fits, a small sampled system)."""
 
 from __future__ import annotations
 
@@ -126,3 +126,22 @@ class Runaway:
     def step(self, measurements):
         self.force *= 10.0 ** (self.dt_s / 0.02)
         return np.array([self.force, self.force])
+
+
+def oscillator_chain(step_s, n_modes=6, n_readings=4, seed=0):
+    """A sampled chain of damped oscillators (1-12 Hz) with 16 inputs and ``n_readings``
+    position readings: ``(A, ad, b0, b1, Y, rng)``, ``rng`` the generator after drawing
+    the input columns and the readings."""
+    from railride.fmbs.linear_system import discretise_foh_zoh
+
+    rng = np.random.default_rng(seed)
+    n = n_modes
+    w = 2 * np.pi * np.linspace(1.0, 12.0, n)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -np.diag(w ** 2) + 5.0 * (np.eye(n, k=1) + np.eye(n, k=-1))
+    A[n:, n:] = -np.diag(0.1 * w)
+    B = np.vstack([np.zeros((n, 16)), rng.normal(size=(n, 16))])
+    ad, b0, b1, _ = discretise_foh_zoh(A, B, np.zeros((2 * n, 0)), step_s)
+    Y = np.hstack([rng.normal(size=(n_readings, n)), np.zeros((n_readings, n))])
+    return A, ad, b0, b1, Y, rng

@@ -20,7 +20,7 @@ import warnings
 
 import numpy as np
 import pytest
-from fmbs_helpers import Runaway, harmonic_inputs
+from fmbs_helpers import Runaway, harmonic_inputs, oscillator_chain
 
 from railride.comfort.ride import ride_metrics
 from railride.control import ControlPlant, Controller, design_lqg
@@ -76,16 +76,8 @@ def test_rod_correction_is_the_exact_spring_force_beyond_its_linear_part():
 
 def _oscillators_with_rod(seed=0):
     """Damped oscillators (1-12 Hz), 16 inputs, 4 flange readings and one rod."""
-    rng = np.random.default_rng(seed)
-    n = 6
-    w = 2 * np.pi * np.linspace(1.0, 12.0, n)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.diag(w ** 2) + 5.0 * (np.eye(n, k=1) + np.eye(n, k=-1))
-    A[n:, n:] = -np.diag(0.1 * w)
-    B = np.vstack([np.zeros((n, 16)), rng.normal(size=(n, 16))])
-    ad, b0, b1, _ = discretise_foh_zoh(A, B, np.zeros((2 * n, 0)), STEP)
-    Y = np.hstack([rng.normal(size=(7, n)), np.zeros((7, n))])
+    A, ad, b0, b1, Y, rng = oscillator_chain(STEP, n_readings=7, seed=seed)
+    n = A.shape[0] // 2
     Bc = np.vstack([np.zeros((n, 7)), 0.01 * Y[:, :n].T])
     _, _, b_end, b_zoh = discretise_foh_zoh(A, Bc, Bc, STEP)
     return A, ad, b0, b1, Y, b_zoh, b_end, rng

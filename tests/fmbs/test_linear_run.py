@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fmbs_helpers import Runaway, harmonic_inputs
+from fmbs_helpers import Runaway, harmonic_inputs, oscillator_chain
 from scipy.linalg import expm
 
 from railride.comfort.ride import ride_metrics
@@ -121,28 +121,13 @@ def test_modal_stepping_equals_the_dense_recursion(vehicle, speed):
     np.testing.assert_allclose(fast, dense, rtol=0, atol=1e-8 * np.abs(dense).max())
 
 
-def _oscillators(n_modes=6, seed=0):
-    """A sampled chain of damped oscillators (1-12 Hz) with 16 inputs and 4 outputs."""
-    rng = np.random.default_rng(seed)
-    n = n_modes
-    w = 2 * np.pi * np.linspace(1.0, 12.0, n)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -np.diag(w ** 2) + 5.0 * (np.eye(n, k=1) + np.eye(n, k=-1))
-    A[n:, n:] = -np.diag(0.1 * w)
-    B = np.vstack([np.zeros((n, 16)), rng.normal(size=(n, 16))])
-    ad, b0, b1, _ = discretise_foh_zoh(A, B, np.zeros((2 * n, 0)), STEP)
-    Y = np.hstack([rng.normal(size=(4, n)), np.zeros((4, n))])
-    return A, ad, b0, b1, Y, rng
-
-
 def test_modal_lookahead_with_flange_contact_equals_the_dense_recursion():
     # dead-band stops that the motion reaches part of the time: the lookahead (prefix
     # scan without contact, one step at a time from the first contact on) equals the
     # dense recursion with the stops evaluated at every step
     from railride.fmbs.linear_loop import Corrections
 
-    A, ad, b0, b1, Y, rng = _oscillators()
+    A, ad, b0, b1, Y, rng = oscillator_chain(STEP)
     nx = ad.shape[0]
     n_steps = 3000
     t = np.arange(n_steps + 1) * STEP
@@ -164,7 +149,7 @@ def test_modal_lookahead_with_flange_contact_equals_the_dense_recursion():
 def test_modal_plant_with_controller_equals_the_dense_closed_loop():
     from railride.fmbs.linear_loop import step_modal_controlled
 
-    A, ad, b0, b1, Y, rng = _oscillators(seed=1)
+    A, ad, b0, b1, Y, rng = oscillator_chain(STEP, seed=1)
     nx = ad.shape[0]
     nc = 5
     Ak = 0.9 * np.eye(nc) + 0.01 * rng.normal(size=(nc, nc))

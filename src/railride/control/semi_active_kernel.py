@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .._numba import JIT as _JIT, mv as _mv
+from .._numba import JIT as _JIT, mv as _mv, valve_coefficient
 
 
 @njit(**_JIT)
@@ -49,10 +49,7 @@ def batch_steps(Mbig, R, g, d_lo, d_hi, a_lag, linear, is_valve, any_valve, wT, 
                         acc += R[b, i, q] * f[q]
                     r[i] += acc
                 for i in range(nu):            # Eq. 9 as a coefficient
-                    cd = d_lo[b, i]
-                    if abs(v[i]) > 1e-200:
-                        cd = r[i] / v[i]
-                    c_dem[i] = min(max(cd, d_lo[b, i]), d_hi[b, i])
+                    c_dem[i] = valve_coefficient(r[i], v[i], d_lo[b, i], d_hi[b, i])
             for i in range(nu):
                 if any_valve and is_valve[b]:
                     u[i] = c_dem[i] * v[i]

@@ -32,10 +32,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .._numba import JIT as _JIT, mv as _mv, mv_add as _mv_add
+from .._numba import JIT as _JIT, mv as _mv, mv_add as _mv_add, valve_coefficient
 
 ROD_COLUMNS = 11
-"""Columns of the rod table (``Corrections.rod_table``): end offset ``L a`` (3), axis ``a``
+"""Columns of the rod table (``Corrections.kernel_args``): end offset ``L a`` (3), axis ``a``
 (3), ``k``, ``k L0``, ``T0``, ``k - T0 / L``, ``T0 / L``."""
 
 LAW_NONE, LAW_FORCE, LAW_VALVE = 0, 1, 2
@@ -63,6 +63,18 @@ def correction_forces(y, k, up, low, k_f, rods, out):
         out[b] = r0 * c_r + rods[i, 3] * c_a + t0_l * d0
         out[b + 1] = r1 * c_r + rods[i, 4] * c_a + t0_l * d1
         out[b + 2] = r2 * c_r + rods[i, 5] * c_a + t0_l * d2
+
+
+@njit(**_JIT)
+def _foh(rows, cols_end, z, f, k1, up, low, k_f, rods, y, f_end):
+    """First-order hold of the corrections: ``z += cols_end (f(rows z, k1) - f)``, the
+    force on the predicted end state ``z`` minus the step's start value ``f`` (``y``,
+    ``f_end``: buffers)."""
+    _mv(rows, z, y)
+    correction_forces(y, k1, up, low, k_f, rods, f_end)
+    for i in range(f.size):
+        f_end[i] -= f[i]
+    _mv_add(cols_end, f_end, z)
 
 
 @njit(**_JIT)
@@ -116,11 +128,7 @@ def modal_chunk(lam_re, lam_im, read, drive, y_end_rows, b_end, w, yo, z, loop, 
             z[nz + q] = lam_im[q] * zr + lam_re[q] * zi + w[j, nz + q]
         _mv_add(drive, uf, z)
         if foh:                    # first-order hold to the force on the predicted end state
-            _mv(y_end_rows, z, y_end)
-            correction_forces(y_end, k + 1, up, low, k_f, rods, f_end)
-            for i in range(n_c):
-                f_end[i] -= f[i]
-            _mv_add(b_end, f_end, z)
+            _foh(y_end_rows, b_end, z, f, k + 1, up, low, k_f, rods, y_end, f_end)
         for q in range(2 * nz):
             buf[j, q] = z[q]
 
@@ -147,11 +155,7 @@ def dense_chunk(phi, w, z, rows, cols, cols_end, up, low, k_f, rods, foh, F, Z, 
             z1[i] += w[j, i]
         _mv_add(cols, f, z1)
         if foh:
-            _mv(rows, z1, y)
-            correction_forces(y, k + 1, up, low, k_f, rods, f_end)
-            for i in range(n_c):
-                f_end[i] -= f[i]
-            _mv_add(cols_end, f_end, z1)
+            _foh(rows, cols_end, z1, f, k + 1, up, low, k_f, rods, y, f_end)
         for i in range(z.size):
             z[i] = z1[i]
             Z[k + 1, i] = z1[i]
@@ -181,10 +185,7 @@ def _law(u, v, kind, d_min, d_max, c_dem):
     semi_active_coefficient`, with its zero-velocity rule)."""
     for i in range(u.size):
         if kind == LAW_VALVE:
-            c = d_min
-            if abs(v[i]) > 1e-200:
-                c = u[i] / v[i]
-            c = min(max(c, d_min), d_max)
+            c = valve_coefficient(u[i], v[i], d_min, d_max)
             c_dem[i] = c
             u[i] = c * v[i]
         else:
@@ -283,15 +284,16 @@ def controller_chunk(ad, lam_re, lam_im, w, x, bw0, rows, cols, cols_end, up, lo
                 coef_rec[k + 1, i] = coef[i]
             for i in range(n_el):
                 sc[i] = split * coef[pick[i]]
+            # the flange/rod forces first, so that the valve sees the step's end state
             _free_step(ad, lam_re, lam_im, x, w[j], z)
             _mv_add(be0, f_el, z)
-            _mv_add(cols, f, z)
-            if foh:
-                _mv(rows, z, y)
-                correction_forces(y, k + 1, up, low, k_f, rods, f_end)
-                for i in range(n_c):
-                    f_end[i] -= f[i]
-                _mv_add(cols_end, f_end, z)
+        else:
+            _free_step(ad, lam_re, lam_im, x, w[j], z)
+            _mv_add(bw0, command, z)
+        _mv_add(cols, f, z)
+        if foh:
+            _foh(rows, cols_end, z, f, k + 1, up, low, k_f, rods, y, f_end)
+        if valve:
             for a in range(n_el):
                 for b in range(n_el):
                     sys[a, b] = -ce_be1[a, b] * sc[b]
@@ -305,16 +307,6 @@ def controller_chunk(ad, lam_re, lam_im, w, x, bw0, rows, cols, cols_end, up, lo
             for i in range(n_el):
                 f_el[i] = sc[i] * v_e[i]
             _mv_add(be1, f_el, z)
-        else:
-            _free_step(ad, lam_re, lam_im, x, w[j], z)
-            _mv_add(bw0, command, z)
-            _mv_add(cols, f, z)
-            if foh:
-                _mv(rows, z, y)
-                correction_forces(y, k + 1, up, low, k_f, rods, f_end)
-                for i in range(n_c):
-                    f_end[i] -= f[i]
-                _mv_add(cols_end, f_end, z)
         for i in range(nx):
             x[i] = z[i]
             X[k + 1 - x_row0, i] = z[i]

@@ -100,28 +100,21 @@ class Corrections:
         t0_l = t0 / np.where(length > 0, length, 1.0)
         rest = length - t0 / np.where(k > 0, k, 1.0)
         # rod_forces = r c_r + a (T0 + (k - T0 / L) (a . d)) + (T0 / L) d with
-        # c_r = k (L0 / |r| - 1): precomputed per rod (the step loop calls it twice)
-        object.__setattr__(self, "_n_r", n_r)
-        object.__setattr__(self, "_ends", (length[:, None] * self.axis).ravel())
-        object.__setattr__(self, "_k", k)
-        object.__setattr__(self, "_k_rest", k * rest)
-        object.__setattr__(self, "_t0", t0)
-        object.__setattr__(self, "_k_t0_l", k - t0_l)
-        object.__setattr__(self, "_t0_l", np.repeat(t0_l, 3))
-        object.__setattr__(self, "_axis_flat", self.axis.ravel())
-        table = np.column_stack([length[:, None] * self.axis, self.axis, k, k * rest, t0,
-                                 k - t0_l, t0_l]).reshape(n_r, 11)
-        object.__setattr__(self, "_table", np.ascontiguousarray(table))
-
-    @property
-    def rod_table(self) -> np.ndarray:
-        """The rods' constants for the compiled loops, ``(n_r, 11)``: end offset ``L a``,
-        axis ``a``, ``k``, ``k L0``, ``T0``, ``k - T0 / L``, ``T0 / L``
-        (:data:`railride.fmbs.linear_kernels.ROD_COLUMNS`)."""
-        return self._table
+        # c_r = k (L0 / |r| - 1): precomputed per rod (the step loop calls it twice), one
+        # row each for the compiled loops (linear_kernels.ROD_COLUMNS), flat for numpy
+        table = np.ascontiguousarray(np.column_stack(
+            [length[:, None] * self.axis, self.axis, k, k * rest, t0, k - t0_l, t0_l]))
+        for name, value in (("_table", table), ("_n_r", n_r),
+                            ("_ends", table[:, 0:3].ravel()),
+                            ("_axis_flat", table[:, 3:6].ravel()),
+                            ("_k", table[:, 6]), ("_k_rest", table[:, 7]), ("_t0", table[:, 8]),
+                            ("_k_t0_l", table[:, 9]), ("_t0_l", np.repeat(table[:, 10], 3))):
+            object.__setattr__(self, name, value)
 
     def kernel_args(self) -> tuple:
-        """``(up, low, k_f, rod_table)`` as the compiled loops take them."""
+        """``(up, low, k_f, rods)`` as the compiled loops take them, ``rods`` the rods'
+        constants one row each: end offset ``L a``, axis ``a``, ``k``, ``k L0``, ``T0``,
+        ``k - T0 / L``, ``T0 / L``."""
         return (np.ascontiguousarray(self.up, dtype=float),
                 np.ascontiguousarray(self.low, dtype=float), float(self.k_f), self._table)
 
