@@ -215,9 +215,6 @@ def _run(args: argparse.Namespace) -> int:
     print(f"lateral: max excursion {lat.max_lateral_excursion_m * 1e3:.1f} mm, flange contact "
           f"{100 * lat.flange_contact_share:.1f} % of the time (any wheel), max Y/Q "
           f"{lat.y_over_q_max:.2f} (Nadal limit {lat.validity.nadal_limit:.2f})")
-    if not d.valid:
-        warnings.warn("outside the contact model's validity: "
-                      + "; ".join(lat.validity.reasons))
     forces = device_force_summary(result)
     if forces:
         print("device forces [kN]: " + "  ".join(

@@ -1,0 +1,213 @@
+"""What the semi-active device costs a scheme's design, measured on its design model.
+
+A semi-active scheme runs a linear design whose reference force ``r`` the device can only
+follow where a damper can give it: ``r v_rel >= 0`` and ``d_min |v_rel| <= |r| <=
+d_max |v_rel|`` (seed Eq. 9, "An examination of alternative schemes for active and
+semi-active control of vertical car-body vibration to improve ride comfort"). Where the
+design asks the device to push, the valve gives ``d_min v_rel`` instead. How much of the
+design's effect survives is therefore a property of the design and of the vehicle, and it
+can be measured without the 3-D model: :func:`device_cost` runs one design on the 9-DOF
+design model four ways on the same track record,
+
+``linear``
+    the design's own loop, the device an ideal force element with the same first-order lag
+    (the loop the synthesis optimised; for a design about a nominal damper ``c0``, that
+    damper in the plant and the correction through the lag,
+    :func:`railride.control.semi_active_design.designed_loop`);
+``valve``
+    the scheme as it runs: the law and the valve (coefficient lag, ``F = c v_rel``);
+``valve, 3 d_max``
+    the valve with ``d_max`` three times larger: what the upper limit costs (far larger
+    coefficients would make the 9-DOF loop's held force ``c v_rel[k]`` numerically
+    unstable: 100 times ``d_max`` diverged);
+``valve, no d_min``
+    the valve with ``d_min`` at 1 N s/m: what the lower limit costs;
+
+and reports, for the linear loop, the share of samples and of device power ``|F v_rel|``
+in which its device pushes (``F v_rel < 0``): the part of the design no damper can give.
+The difference between ``linear`` and ``valve`` is the cost of the device; if relaxing
+neither limit recovers it, the cost is the pushing share, i.e. the design rule.
+
+``python tools/semi_active_limits.py`` runs it over the semi-active schemes, controllers,
+rules and SF levels and prints the table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..comfort.ride import ride_metrics
+from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
+from ..control.semi_active_design import designed_loop, nominal_damper_of
+from ..errors import DesignError
+from ..ninedof.run import simulate_passive
+from ..results import SimulationResult
+from ..schemes import stage_of
+from ..track import WheelInputs
+from ..vehicle import Vehicle
+from .scheme_controller import design_scheme_controller
+
+#: The four ways a design runs (module docstring), in the order of :attr:`DeviceCost.runs`.
+RUNS = ("linear", "valve", "valve, 3 d_max", "valve, no d_min")
+
+_RELAXED_D_MAX = 3.0        # factor on d_max in "valve, 3 d_max"
+_RELAXED_D_MIN = 1.0        # N s/m: d_min in "valve, no d_min"
+#: A run whose car-body acceleration exceeds this anywhere [m/s^2] (about 10 g) has diverged.
+DIVERGED_ACC = 100.0
+
+
+@dataclass(frozen=True)
+class RunFigures:
+    """Ride figures of one run against the passive car on the same record.
+
+    Attributes
+    ----------
+    rms_wk : Wk-weighted RMS acceleration at front / centre / rear [m/s^2]
+    rms_band : 8.5-9.5 Hz band RMS at the same points [m/s^2]
+    change_wk, change_band : relative change against the passive car (-0.3: 30 % less)
+    peak_force_n : largest device force [N]
+    """
+
+    rms_wk: dict[str, float]
+    rms_band: dict[str, float]
+    change_wk: dict[str, float]
+    change_band: dict[str, float]
+    peak_force_n: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class DeviceCost:
+    """One semi-active design on its design model (module docstring).
+
+    Attributes
+    ----------
+    scheme, controller, sf, rule, carbody : the design (scheme, ``"hinf"``/``"lqg"``,
+        scaling factor, semi-active design rule, design model's car body)
+    runs : run name (:data:`RUNS`) -> :class:`RunFigures`, or ``None`` for a run that
+        failed (its reason in ``failures``)
+    failures : run name -> why it has no figures: ``"unstable"`` (the sampled linear loop
+        has a pole outside the unit circle; not simulated) or ``"diverged"`` (the record
+        is not finite or exceeds :data:`DIVERGED_ACC`)
+    pushing_sample_share : share of samples in which the linear loop's device pushes
+        (``F v_rel < 0``), largest over the devices
+    pushing_power_share : share of the linear loop's device power ``sum |F v_rel|`` that
+        is pushing power, largest over the devices
+    """
+
+    scheme: str
+    controller: str
+    sf: float
+    rule: str
+    carbody: str
+    runs: dict[str, RunFigures | None]
+    pushing_sample_share: float
+    pushing_power_share: float
+    failures: dict[str, str] = dataclasses.field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        out = dataclasses.asdict(self)
+        out["runs"] = {k: (v.to_dict() if v is not None else None)
+                       for k, v in self.runs.items()}
+        return out
+
+
+def _figures(result: SimulationResult, passive: Any, devices: tuple[str, ...]) -> RunFigures:
+    ride = ride_metrics(result)
+    keep = result.time_s >= float(result.metadata.get("analysis_start_s", 0.0)) - 1e-12
+    peak = max(float(np.abs(result[f"force_{d}"][keep]).max()) for d in devices)
+    return RunFigures(
+        dict(ride.rms_wk), dict(ride.rms_band),
+        {p: ride.rms_wk[p] / passive.rms_wk[p] - 1.0 for p in ride.rms_wk},
+        {p: ride.rms_band[p] / passive.rms_band[p] - 1.0 for p in ride.rms_band}, peak)
+
+
+def _pushing_shares(result: SimulationResult, devices: tuple[str, ...],
+                    c0_ns_per_m: float) -> tuple[float, float]:
+    """Pushing shares of the device force ``F = c0 v_rel + force`` (samples, power)."""
+    keep = result.time_s >= float(result.metadata.get("analysis_start_s", 0.0)) - 1e-12
+    samples, power = 0.0, 0.0
+    for d in devices:
+        v = result[f"vrel_{d}"][keep]
+        p = (result[f"force_{d}"][keep] + c0_ns_per_m * v) * v
+        samples = max(samples, float(np.mean(p < 0.0)))
+        total = float(np.abs(p).sum())
+        power = max(power, float(-p[p < 0.0].sum()) / total if total > 0 else 0.0)
+    return samples, power
+
+
+def valve_variants(ctrl: ControllerMatrices) -> dict[str, ControllerMatrices]:
+    """The controller of each valve run of :data:`RUNS` (its law as designed or relaxed)."""
+    law = ctrl.semi_active
+    if law is None:
+        raise ValueError("not a semi-active controller (no clipping law)")
+    return {
+        "valve": ctrl,
+        "valve, 3 d_max": dataclasses.replace(
+            ctrl, semi_active=dataclasses.replace(law, d_max=law.d_max * _RELAXED_D_MAX)),
+        "valve, no d_min": dataclasses.replace(
+            ctrl, semi_active=dataclasses.replace(law, d_min=_RELAXED_D_MIN)),
+    }
+
+
+def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule: str,
+                carbody: str, inputs: WheelInputs, fs_hz: float,
+                lead_in_s: float) -> DeviceCost:
+    """Run one semi-active design on its 9-DOF design model four ways (module docstring).
+
+    Parameters
+    ----------
+    vehicle
+        The vehicle (its semi-active limits and residual damping).
+    scheme
+        ``"semi-active-secondary"`` or ``"semi-active-primary"``.
+    controller, sf, rule
+        ``"hinf"`` or ``"lqg"``, scaling factor, semi-active design rule; the design is
+        that of :func:`railride.validation.scheme_controller.design_scheme_controller` on
+        the design model ``carbody`` (its own 100 s design record).
+    carbody
+        Design and evaluation model: ``"fe"`` (FE-matched) or ``"beam"`` (the seed's).
+    inputs
+        Wheelset inputs of the evaluation record at ``fs_hz`` [Hz] (take another track
+        than the design record's, so that no design is judged on its own record).
+    lead_in_s
+        Start of the analysed part of the record [s].
+    """
+    if not scheme.startswith("semi-active"):
+        raise ValueError(f"{scheme!r} is not a semi-active scheme")
+    stage_of(scheme)
+    ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
+                                    design_model=carbody, fs_hz=fs_hz,
+                                    semi_active_design=rule).matrices
+    plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
+    passive = ride_metrics(simulate_passive(vehicle, inputs.displacement, inputs.velocity,
+                                            fs_hz, lead_in_s, carbody=carbody))
+    lin_plant, lin_ctrl = designed_loop(vehicle, stage_of(scheme),
+                                        dataclasses.replace(ctrl, semi_active=None), carbody)
+    cases = [("linear", ClosedLoopCase(lin_plant, lin_ctrl))]
+    cases += [(name, ClosedLoopCase(plant, k)) for name, k in valve_variants(ctrl).items()]
+    runs: dict[str, RunFigures | None] = {}
+    failures: dict[str, str] = {}
+    shares = (float("nan"), float("nan"))
+    for name, case in cases:
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                res = next(iter_closed_loop([case], inputs.displacement, inputs.velocity,
+                                            fs_hz, lead_in_s))
+        except DesignError:             # a sampled loop that is unstable: not simulated
+            runs[name], failures[name] = None, "unstable"
+            continue
+        acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
+        if not (np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC):
+            runs[name], failures[name] = None, "diverged"
+            continue
+        runs[name] = _figures(res, passive, plant.devices)
+        if name == "linear":
+            shares = _pushing_shares(res, plant.devices, nominal_damper_of(ctrl))
+    return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares, failures)

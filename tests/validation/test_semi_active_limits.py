@@ -1,0 +1,72 @@
+"""What the semi-active device costs a design, on its design model (railride.validation.semi_active_limits).
+
+The finding it asserts: a semi-active primary design's own linear loop promises far more
+than the valve gives, because a large share of the force it asks for would have to push;
+neither of the valve's limits is what costs it. Evaluated on another track realisation
+than the design record (FRA 5 seed 1), 120 km/h, H-infinity SF 1, FE-matched model.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from railride.track import Irregularity, wheel_inputs
+from railride.validation.semi_active_limits import RUNS, device_cost
+from railride.vehicle import load_vehicle
+
+FS, LEAD_IN, DURATION, SPEED = 1000.0, 3.0, 20.0, 120 / 3.6
+
+
+@pytest.fixture(scope="module")
+def primary():
+    vehicle = load_vehicle()
+    t = np.arange(int((LEAD_IN + DURATION) * FS) + 1) / FS
+    irr = Irregularity.from_spectrum("fra5", length_m=SPEED * t[-1] + 40.0, seed_or_rng=2)
+    wi = wheel_inputs(irr, SPEED, t, vehicle.axle_x)
+    return device_cost(vehicle, "semi-active-primary", "hinf", 1.0, "about-passive", "fe",
+                       wi, FS, LEAD_IN)
+
+
+def test_the_design_promises_more_than_the_valve_gives(primary):
+    runs = primary.runs
+    assert tuple(runs) == RUNS
+    lin, valve = runs["linear"].change_wk, runs["valve"].change_wk
+    print({k: (v.change_wk, v.change_band["centre"]) for k, v in runs.items()})  # -rP
+    # measured (20 s, seed 2): linear -40 / -51 %, valve -9 / -16 % (front / centre)
+    assert lin["centre"] < -0.40
+    assert valve["centre"] < -0.05                   # the valve still helps ...
+    assert valve["centre"] - lin["centre"] > 0.25    # ... but gives less than half of it
+
+
+def test_the_lost_part_is_the_pushing_force_not_the_limits(primary):
+    runs = primary.runs
+    # measured: 30 % of the linear loop's device power would push
+    assert 0.15 < primary.pushing_power_share < 0.6
+    assert 0.0 < primary.pushing_sample_share < 1.0
+    valve = runs["valve"].change_wk["centre"]
+    # neither limit is what costs the design: relaxing one recovers almost nothing
+    assert runs["valve, no d_min"].change_wk["centre"] > valve - 0.05
+    assert runs["valve, 3 d_max"].change_wk["centre"] > valve - 0.05
+
+
+def test_record_is_json_ready(primary):
+    import json
+
+    data = json.loads(json.dumps(primary.to_dict()))
+    assert data["scheme"] == "semi-active-primary" and set(data["runs"]) == set(RUNS)
+
+
+def test_tool_refuses_bad_input_in_one_line(capsys):
+    path = Path(__file__).resolve().parents[2] / "tools" / "semi_active_limits.py"
+    spec = importlib.util.spec_from_file_location("semi_active_limits_tool", path)
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    assert tool.main(["--sf", "-1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--sf" in err[0]
+    assert tool.main(["--controllers", "pid"]) == 2
+    assert "hinf, lqg" in capsys.readouterr().err
