@@ -4,7 +4,8 @@ For every semi-active scheme, controller, design rule and SF level, runs the des
 ways (:mod:`railride.validation.semi_active_limits`: its own linear loop, the valve, the
 valve without ``d_max``, without ``d_min``) over an FRA 5 record at 120 km/h, 1 kHz, and
 prints the Wk RMS change at front / centre and the centre's 8.5-9.5 Hz band change
-against the passive car, with the share of the linear loop's device power that pushes.
+against the passive car, with the share of the linear loop's device power that pushes,
+and the share of the passive centre's weighted variance in the bending band.
 The designs are made as the validation makes them (their own 100 s design record, FRA 5
 seed 1); the evaluation record is another one (``--seed``, default 2).
 
@@ -90,6 +91,12 @@ def main(argv: list[str] | None = None) -> int:
                         print(f"{scheme:22s} {controller:5s} {rule:15s} {sf:4g} "
                               f"{100 * c.pushing_power_share:4.0f}%  "
                               + "  ".join(f"{x:>22s}" for x in cells), flush=True)
+    if records:
+        c = records[0]
+        print(f"passive car: Wk {c['passive_rms_wk']['front']:.3f} / "
+              f"{c['passive_rms_wk']['centre']:.3f} m/s^2 (front / centre), centre's "
+              f"8.5-9.5 Hz band {c['passive_rms_band']['centre']:.3f} m/s^2: "
+              f"{100 * c['band_share_centre']:.0f} % of its weighted variance")
     out = {"model": f"9-DOF, car body {args.carbody}",
            "track": {"psd": "fra5", "seed": args.seed, "duration_s": args.duration_s,
                      "lead_in_s": LEAD_IN_S},

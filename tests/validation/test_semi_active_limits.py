@@ -53,6 +53,12 @@ def test_the_lost_part_is_the_pushing_force_not_the_limits(primary):
     assert runs["valve, 3 d_max"].change_wk["centre"] > valve - 0.05
 
 
+def test_bending_band_is_a_quarter_of_the_centre(primary):
+    """The FE-matched car body (the 3-D one) has a quarter of the centre's weighted
+    variance in 8.5-9.5 Hz; the seed's beam car body has about half (measured 0.55)."""
+    assert 0.15 < primary.band_share_centre < 0.35
+
+
 def test_record_is_json_ready(primary):
     import json
 

@@ -99,6 +99,10 @@ class DeviceCost:
         (``F v_rel < 0``), largest over the devices
     pushing_power_share : share of the linear loop's device power ``sum |F v_rel|`` that
         is pushing power, largest over the devices
+    passive_rms_wk, passive_rms_band : the passive car's Wk and 8.5-9.5 Hz band RMS on the
+        same record, front / centre / rear [m/s^2] (their squared ratio at the centre is
+        the share of the centre's weighted variance that lies in the bending band: what a
+        scheme acting on the band alone can remove; Wk is 1.0 there within 4 %)
     """
 
     scheme: str
@@ -109,12 +113,20 @@ class DeviceCost:
     runs: dict[str, RunFigures | None]
     pushing_sample_share: float
     pushing_power_share: float
+    passive_rms_wk: dict[str, float]
+    passive_rms_band: dict[str, float]
     failures: dict[str, str] = dataclasses.field(default_factory=dict)
+
+    @property
+    def band_share_centre(self) -> float:
+        """(band RMS / Wk RMS)^2 of the passive car at the centre (see attributes)."""
+        return (self.passive_rms_band["centre"] / self.passive_rms_wk["centre"]) ** 2
 
     def to_dict(self) -> dict[str, Any]:
         out = dataclasses.asdict(self)
         out["runs"] = {k: (v.to_dict() if v is not None else None)
                        for k, v in self.runs.items()}
+        out["band_share_centre"] = self.band_share_centre
         return out
 
 
@@ -210,4 +222,5 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         runs[name] = _figures(res, passive, plant.devices)
         if name == "linear":
             shares = _pushing_shares(res, plant.devices, nominal_damper_of(ctrl))
-    return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares, failures)
+    return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
+                      dict(passive.rms_wk), dict(passive.rms_band), failures)
