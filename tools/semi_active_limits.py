@@ -1,13 +1,14 @@
 """What the semi-active device costs each semi-active design, on its 9-DOF design model.
 
-For every semi-active scheme, controller, design rule and SF level, runs the design four
+For every semi-active scheme, controller, design rule and SF level, runs the design five
 ways (:mod:`railride.validation.semi_active_limits`: its own linear loop, the valve, the
-valve without ``d_max``, without ``d_min``) over an FRA 5 record at 120 km/h, 1 kHz, and
-prints the Wk RMS change at front / centre and the centre's 8.5-9.5 Hz band change
-against the passive car, with the share of the linear loop's device power that pushes,
-and the share of the passive centre's weighted variance in the bending band.
-The designs are made as the validation makes them (their own 100 s design record, FRA 5
-seed 1); the evaluation record is another one (``--seed``, default 2).
+valve with three times ``d_max``, without ``d_min``, with both) over an FRA 5 record at
+120 km/h, 1 kHz, and prints the Wk RMS change at front / centre and the centre's
+8.5-9.5 Hz band change against the passive car, with the shares of the linear loop's
+device power that push and that exceed ``d_max``, and the share of the passive centre's
+weighted variance in the bending band. The designs are made as the validation makes them
+(their own 100 s design record, FRA 5 seed 1); the evaluation record is another one
+(``--seed``, default 2).
 
 Run: ``python tools/semi_active_limits.py [--carbody fe|beam] [--sf 0.3,1,3]
 [--controllers hinf,lqg] [--rules about-passive,clipped-active] [--duration-s 60]
@@ -17,23 +18,33 @@ Run: ``python tools/semi_active_limits.py [--carbody fe|beam] [--sf 0.3,1,3]
 from __future__ import annotations
 
 import argparse
-import json
+import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from railride.control._threads import blas_threads
-from railride.errors import InputError
+from railride.errors import InputError, RailrideError
 from railride.results import package_versions, write_json_atomic
 from railride.track import Irregularity, wheel_inputs
-from railride.validation.semi_active_limits import RUNS, device_cost
+from railride.validation.semi_active_limits import (RELAXED_D_MAX, RELAXED_D_MIN, RUNS,
+                                                    device_cost)
 from railride.vehicle import load_vehicle
 
 FS_HZ = 1000.0
 SPEED_KMH = 120.0
 LEAD_IN_S = 3.0
+LONGEST_WAVELENGTH_M = 150.0    # the synthetic track's default band ends here
 SCHEMES = ("semi-active-secondary", "semi-active-primary")
+PROG = "semi_active_limits"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:     # one line, no usage block
+        print(f"{PROG}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
 
 
 def _list(text: str, name: str, allowed: tuple[str, ...] | None = None) -> list[str]:
@@ -44,8 +55,85 @@ def _list(text: str, name: str, allowed: tuple[str, ...] | None = None) -> list[
     return items
 
 
+def _sf_levels(text: str) -> list[float]:
+    try:
+        sfs = [float(s) for s in _list(text, "--sf")]
+    except ValueError as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"--sf {text!r}: expected comma-separated numbers") from None
+    if not all(math.isfinite(s) and s > 0 for s in sfs):
+        raise InputError(f"--sf {text!r}: expected positive numbers")
+    return sfs
+
+
+def _check(args: argparse.Namespace) -> tuple[list[float], list[str], list[str]]:
+    sfs = _sf_levels(args.sf)
+    controllers = _list(args.controllers, "--controllers", ("hinf", "lqg"))
+    rules = _list(args.rules, "--rules", ("about-passive", "clipped-active"))
+    shortest = LONGEST_WAVELENGTH_M / (SPEED_KMH / 3.6)
+    if not (math.isfinite(args.duration_s) and args.duration_s >= shortest):
+        raise InputError(f"--duration-s {args.duration_s!r}: expected at least "
+                         f"{shortest:.1f} s (the track's longest wavelength at "
+                         f"{SPEED_KMH:g} km/h)")
+    if args.seed < 0:
+        raise InputError(f"--seed {args.seed}: expected a number >= 0")
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        raise InputError(f"--json {args.json}: its folder does not exist")
+    return sfs, controllers, rules
+
+
+def _cells(c) -> list[str]:
+    return [c.failures[r] if f is None else
+            f"{100 * f.change_wk['front']:+6.1f}/{100 * f.change_wk['centre']:+6.1f}/"
+            f"{100 * f.change_band['centre']:+6.1f}" for r, f in c.runs.items()]
+
+
+def _share(x: float) -> str:
+    return f"{100 * x:4.0f}%" if math.isfinite(x) else "   - "
+
+
+def _sweep(args, sfs, controllers, rules) -> dict:
+    vehicle = load_vehicle()
+    v = SPEED_KMH / 3.6
+    t = np.arange(int(round((LEAD_IN_S + args.duration_s) * FS_HZ)) + 1) / FS_HZ
+    irr = Irregularity.from_spectrum("fra5", length_m=v * t[-1] + 40.0, seed_or_rng=args.seed)
+    inputs = wheel_inputs(irr, v, t, vehicle.axle_x)
+    records = []
+    t0 = time.perf_counter()
+    print(f"{'scheme':22s} {'ctrl':5s} {'rule':15s} {'SF':>4s}  push  >max  "
+          + "  ".join(f"{r:>22s}" for r in RUNS))
+    print(" " * 63 + "  ".join(f"{'front/centre/band %':>22s}" for _ in RUNS))
+    with blas_threads(1):
+        for scheme in SCHEMES:
+            for controller in controllers:
+                for rule in rules:
+                    for sf in sfs:
+                        c = device_cost(vehicle, scheme, controller, sf, rule, args.carbody,
+                                        inputs, FS_HZ, LEAD_IN_S)
+                        records.append(c.to_dict())
+                        print(f"{scheme:22s} {controller:5s} {rule:15s} {sf:4g} "
+                              f"{_share(c.pushing_power_share)} "
+                              f"{_share(c.over_d_max_power_share)}  "
+                              + "  ".join(f"{x:>22s}" for x in _cells(c)), flush=True)
+    c = records[0]
+    print(f"passive car: Wk {c['passive_rms_wk']['front']:.3f} / "
+          f"{c['passive_rms_wk']['centre']:.3f} m/s^2 (front / centre), centre's 8.5-9.5 Hz "
+          f"band {c['passive_rms_band']['centre']:.3f} m/s^2: "
+          f"{100 * c['band_share_centre']:.0f} % of its weighted variance")
+    return {"command": [PROG] + list(sys.argv[1:]), "vehicle": vehicle.name,
+            "model": f"9-DOF, car body {args.carbody}",
+            "track": {"psd": "fra5", "seed": args.seed, "duration_s": args.duration_s,
+                      "lead_in_s": LEAD_IN_S},
+            "speed_kmh": SPEED_KMH, "fs_hz": FS_HZ, "runs": list(RUNS),
+            "relaxed": {"d_max_factor": RELAXED_D_MAX, "d_min_ns_per_m": RELAXED_D_MIN},
+            "versions": package_versions(), "wall_time_s": time.perf_counter() - t0,
+            "records": records}
+
+
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    """Run the sweep (module docstring); exit status 0, or a railride error's status."""
+    ap = _Parser(prog=PROG, description=__doc__.splitlines()[0])
     ap.add_argument("--carbody", choices=("fe", "beam"), default="fe")
     ap.add_argument("--sf", default="0.3,1,3", help="SF levels, comma-separated")
     ap.add_argument("--controllers", default="hinf,lqg")
@@ -55,57 +143,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", default=None, help="write the records as JSON")
     args = ap.parse_args(argv)
     try:
-        sfs = [float(s) for s in _list(args.sf, "--sf")]
-        if not all(np.isfinite(s) and s > 0 for s in sfs):
-            raise InputError(f"--sf {args.sf!r}: expected positive numbers")
-        controllers = _list(args.controllers, "--controllers", ("hinf", "lqg"))
-        rules = _list(args.rules, "--rules", ("about-passive", "clipped-active"))
-        if not (np.isfinite(args.duration_s) and args.duration_s > 0):
-            raise InputError(f"--duration-s {args.duration_s!r}: expected a positive number")
-    except (InputError, ValueError) as exc:
-        print(f"semi_active_limits: error: {exc}", file=sys.stderr)
-        return 2
-    vehicle = load_vehicle()
-    v = SPEED_KMH / 3.6
-    t = np.arange(int(round((LEAD_IN_S + args.duration_s) * FS_HZ)) + 1) / FS_HZ
-    irr = Irregularity.from_spectrum("fra5", length_m=v * t[-1] + 40.0, seed_or_rng=args.seed)
-    inputs = wheel_inputs(irr, v, t, vehicle.axle_x)
-    records = []
-    t0 = time.perf_counter()
-    print(f"{'scheme':22s} {'ctrl':5s} {'rule':15s} {'SF':>4s}  push  "
-          + "  ".join(f"{r:>22s}" for r in RUNS))
-    print(" " * 57 + "  ".join(f"{'front/centre/band %':>22s}" for _ in RUNS))
-    with blas_threads(1):
-        for scheme in SCHEMES:
-            for controller in controllers:
-                for rule in rules:
-                    for sf in sfs:
-                        c = device_cost(vehicle, scheme, controller, sf, rule, args.carbody,
-                                        inputs, FS_HZ, LEAD_IN_S)
-                        records.append(c.to_dict())
-                        cells = [c.failures[r] if f is None else
-                                 f"{100 * f.change_wk['front']:+6.1f}/"
-                                 f"{100 * f.change_wk['centre']:+6.1f}/"
-                                 f"{100 * f.change_band['centre']:+6.1f}"
-                                 for r, f in c.runs.items()]
-                        print(f"{scheme:22s} {controller:5s} {rule:15s} {sf:4g} "
-                              f"{100 * c.pushing_power_share:4.0f}%  "
-                              + "  ".join(f"{x:>22s}" for x in cells), flush=True)
-    if records:
-        c = records[0]
-        print(f"passive car: Wk {c['passive_rms_wk']['front']:.3f} / "
-              f"{c['passive_rms_wk']['centre']:.3f} m/s^2 (front / centre), centre's "
-              f"8.5-9.5 Hz band {c['passive_rms_band']['centre']:.3f} m/s^2: "
-              f"{100 * c['band_share_centre']:.0f} % of its weighted variance")
-    out = {"model": f"9-DOF, car body {args.carbody}",
-           "track": {"psd": "fra5", "seed": args.seed, "duration_s": args.duration_s,
-                     "lead_in_s": LEAD_IN_S},
-           "speed_kmh": SPEED_KMH, "fs_hz": FS_HZ, "runs": list(RUNS),
-           "versions": package_versions(), "wall_time_s": time.perf_counter() - t0,
-           "records": records}
-    if args.json:
-        write_json_atomic(args.json, out)
-        print(f"wrote {args.json}")
+        out = _sweep(args, *_check(args))
+        if args.json:
+            write_json_atomic(args.json, out)
+            print(f"wrote {args.json}")
+    except RailrideError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return exc.exit_status
     return 0
 
 

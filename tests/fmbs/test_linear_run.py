@@ -223,8 +223,11 @@ def test_pulling_contact_is_flagged(vehicle, speed):
     wi = harmonic_inputs(vehicle, speed, 30.0, 0.03, 1.5, STEP)
     from railride.fmbs import simulate_inputs
 
-    with pytest.warns(UserWarning, match="contact pulls"):
+    with pytest.warns(UserWarning, match="contact pulls") as record:
         r = simulate_inputs(vehicle, wi, lead_in_s=0.5, settings=_settings("linearised"))
+    texts = [str(w.message) for w in record]
+    # the lift is said once; any other validity reason has its own line
+    assert sum("contact pulls" in t or "wheel lift" in t for t in texts) == 1
     assert r.metadata["min_wheel_load_n"] < 0.0
     assert not r.diagnostics.valid
     assert r.metadata["contact"]["lost"]

@@ -1,4 +1,6 @@
-"""What the semi-active device costs a design, on its design model (railride.validation.semi_active_limits).
+"""What the semi-active device costs a design on its design model.
+
+Module under test: railride.validation.semi_active_limits.
 
 The finding it asserts: a semi-active primary design's own linear loop promises far more
 than the valve gives, because a large share of the force it asks for would have to push;
@@ -42,28 +44,33 @@ def test_the_design_promises_more_than_the_valve_gives(primary):
     assert valve["centre"] - lin["centre"] > 0.25    # ... but gives less than half of it
 
 
-def test_the_lost_part_is_the_pushing_force_not_the_limits(primary):
+def test_relaxing_the_limits_recovers_little_and_the_design_pushes(primary):
     runs = primary.runs
     # measured: 30 % of the linear loop's device power would push
-    assert 0.15 < primary.pushing_power_share < 0.6
-    assert 0.0 < primary.pushing_sample_share < 1.0
+    assert 0.2 < primary.pushing_power_share < 0.45
+    assert 0.05 < primary.pushing_sample_share < 0.6
+    assert 0.0 <= primary.over_d_max_power_share < primary.pushing_power_share
     valve = runs["valve"].change_wk["centre"]
-    # neither limit is what costs the design: relaxing one recovers almost nothing
-    assert runs["valve, no d_min"].change_wk["centre"] > valve - 0.05
-    assert runs["valve, 3 d_max"].change_wk["centre"] > valve - 0.05
+    lost = valve - runs["linear"].change_wk["centre"]
+    # relaxing the limits, alone or together, recovers a small part of what is lost
+    for name in ("valve, no d_min", "valve, 3 d_max", "valve, both"):
+        assert valve - runs[name].change_wk["centre"] < 0.25 * lost, name
 
 
 def test_bending_band_is_a_quarter_of_the_centre(primary):
     """The FE-matched car body (the 3-D one) has a quarter of the centre's weighted
     variance in 8.5-9.5 Hz; the seed's beam car body has about half (measured 0.55)."""
-    assert 0.15 < primary.band_share_centre < 0.35
+    assert 0.18 < primary.band_share_centre < 0.32
 
 
 def test_record_is_json_ready(primary):
     import json
 
-    data = json.loads(json.dumps(primary.to_dict()))
+    data = json.loads(json.dumps(primary.to_dict(), allow_nan=False))
     assert data["scheme"] == "semi-active-primary" and set(data["runs"]) == set(RUNS)
+    assert data["design"]["nominal_damping_ns_per_m"] == pytest.approx(29e3)
+    # the linear run's force includes the nominal damper's: larger than the correction's
+    assert data["runs"]["linear"]["peak_force_n"] > 0
 
 
 def test_tool_refuses_bad_input_in_one_line(capsys):
@@ -76,3 +83,13 @@ def test_tool_refuses_bad_input_in_one_line(capsys):
     assert len(err) == 1 and "--sf" in err[0]
     assert tool.main(["--controllers", "pid"]) == 2
     assert "hinf, lqg" in capsys.readouterr().err
+    for bad, word in ((["--sf", "1,x"], "--sf"), (["--seed", "-1"], "--seed"),
+                      (["--duration-s", "0.001"], "--duration-s"),
+                      (["--json", "/nonexistent-folder/x.json"], "--json")):
+        assert tool.main(bad) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and word in err[0], bad
+    with pytest.raises(SystemExit) as exit_:
+        tool.main(["--carbody", "rigid"])
+    assert exit_.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1

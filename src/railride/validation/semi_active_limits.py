@@ -22,11 +22,15 @@ design model four ways on the same track record,
     unstable: 100 times ``d_max`` diverged);
 ``valve, no d_min``
     the valve with ``d_min`` at 1 N s/m: what the lower limit costs;
+``valve, both``
+    both limits relaxed together;
 
 and reports, for the linear loop, the share of samples and of device power ``|F v_rel|``
-in which its device pushes (``F v_rel < 0``): the part of the design no damper can give.
-The difference between ``linear`` and ``valve`` is the cost of the device; if relaxing
-neither limit recovers it, the cost is the pushing share, i.e. the design rule.
+in which its device pushes (``F v_rel < 0``): the part of the design no damper can give;
+and the share of its power where it dissipates more than ``d_max |v_rel|`` allows. The
+difference between ``linear`` and ``valve`` is the cost of the device (limits, pushing and
+the valve's coefficient lag together); how much relaxing the limits recovers says how
+much of it is theirs.
 
 ``python tools/semi_active_limits.py`` runs it over the semi-active schemes, controllers,
 rules and SF levels and prints the table.
@@ -43,7 +47,7 @@ import numpy as np
 from ..comfort.ride import ride_metrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop, nominal_damper_of
-from ..errors import DesignError
+from ..errors import DesignError, InputError
 from ..ninedof.run import simulate_passive
 from ..results import SimulationResult
 from ..schemes import stage_of
@@ -52,10 +56,12 @@ from ..vehicle import Vehicle
 from .scheme_controller import design_scheme_controller
 
 #: The four ways a design runs (module docstring), in the order of :attr:`DeviceCost.runs`.
-RUNS = ("linear", "valve", "valve, 3 d_max", "valve, no d_min")
+RUNS = ("linear", "valve", "valve, 3 d_max", "valve, no d_min", "valve, both")
 
-_RELAXED_D_MAX = 3.0        # factor on d_max in "valve, 3 d_max"
-_RELAXED_D_MIN = 1.0        # N s/m: d_min in "valve, no d_min"
+RELAXED_D_MAX = 3.0         # factor on d_max in "valve, 3 d_max" and "valve, both"
+RELAXED_D_MIN = 1.0         # N s/m: d_min in "valve, no d_min" and "valve, both"
+_DESIGN_KEYS = ("nominal_damping_ns_per_m", "gamma_opt", "gamma", "order", "full_order",
+                "spectral_radius", "controller_stable")
 #: A run whose car-body acceleration exceeds this anywhere [m/s^2] (about 10 g) has diverged.
 DIVERGED_ACC = 100.0
 
@@ -69,7 +75,8 @@ class RunFigures:
     rms_wk : Wk-weighted RMS acceleration at front / centre / rear [m/s^2]
     rms_band : 8.5-9.5 Hz band RMS at the same points [m/s^2]
     change_wk, change_band : relative change against the passive car (-0.3: 30 % less)
-    peak_force_n : largest device force [N]
+    peak_force_n : largest device force [N] (for a design about a nominal damper, its
+        linear run's force includes the damper's ``c0 v_rel``)
     """
 
     rms_wk: dict[str, float]
@@ -79,7 +86,12 @@ class RunFigures:
     peak_force_n: float
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready record."""
         return dataclasses.asdict(self)
+
+
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
 
 
 @dataclass(frozen=True)
@@ -92,6 +104,7 @@ class DeviceCost:
         scaling factor, semi-active design rule, design model's car body)
     runs : run name (:data:`RUNS`) -> :class:`RunFigures`, or ``None`` for a run that
         failed (its reason in ``failures``)
+    design : the design's own record (nominal damper ``c0`` [N s/m], gamma, order, ...)
     failures : run name -> why it has no figures: ``"unstable"`` (the sampled linear loop
         has a pole outside the unit circle; not simulated) or ``"diverged"`` (the record
         is not finite or exceeds :data:`DIVERGED_ACC`)
@@ -99,6 +112,9 @@ class DeviceCost:
         (``F v_rel < 0``), largest over the devices
     pushing_power_share : share of the linear loop's device power ``sum |F v_rel|`` that
         is pushing power, largest over the devices
+    over_d_max_power_share : share of the same power that the linear loop's device
+        dissipates beyond what the valve can (``(|F| - d_max |v_rel|) |v_rel|`` where
+        positive and ``F v_rel > 0``), largest over the devices
     passive_rms_wk, passive_rms_band : the passive car's Wk and 8.5-9.5 Hz band RMS on the
         same record, front / centre / rear [m/s^2] (their squared ratio at the centre is
         the share of the centre's weighted variance that lies in the bending band: what a
@@ -113,9 +129,11 @@ class DeviceCost:
     runs: dict[str, RunFigures | None]
     pushing_sample_share: float
     pushing_power_share: float
+    over_d_max_power_share: float
     passive_rms_wk: dict[str, float]
     passive_rms_band: dict[str, float]
     failures: dict[str, str] = dataclasses.field(default_factory=dict)
+    design: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def band_share_centre(self) -> float:
@@ -123,35 +141,56 @@ class DeviceCost:
         return (self.passive_rms_band["centre"] / self.passive_rms_wk["centre"]) ** 2
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready record (a share that could not be measured is ``None``)."""
         out = dataclasses.asdict(self)
         out["runs"] = {k: (v.to_dict() if v is not None else None)
                        for k, v in self.runs.items()}
+        for k in ("pushing_sample_share", "pushing_power_share", "over_d_max_power_share"):
+            out[k] = _finite_or_none(out[k])
         out["band_share_centre"] = self.band_share_centre
         return out
 
 
-def _figures(result: SimulationResult, passive: Any, devices: tuple[str, ...]) -> RunFigures:
+def _analysed(result: SimulationResult) -> np.ndarray:
+    return result.time_s >= float(result.metadata.get("analysis_start_s", 0.0)) - 1e-12
+
+
+def _device_force(result: SimulationResult, d: str, c0_ns_per_m: float) -> np.ndarray:
+    """Force of device ``d`` [N]: the recorded one plus a nominal damper's ``c0 v_rel``."""
+    f = result[f"force_{d}"]
+    return f + c0_ns_per_m * result[f"vrel_{d}"] if c0_ns_per_m else f
+
+
+def _figures(result: SimulationResult, passive: Any, devices: tuple[str, ...],
+             c0_ns_per_m: float = 0.0) -> RunFigures:
     ride = ride_metrics(result)
-    keep = result.time_s >= float(result.metadata.get("analysis_start_s", 0.0)) - 1e-12
-    peak = max(float(np.abs(result[f"force_{d}"][keep]).max()) for d in devices)
+    keep = _analysed(result)
+    peak = max(float(np.abs(_device_force(result, d, c0_ns_per_m)[keep]).max())
+               for d in devices)
     return RunFigures(
         dict(ride.rms_wk), dict(ride.rms_band),
         {p: ride.rms_wk[p] / passive.rms_wk[p] - 1.0 for p in ride.rms_wk},
         {p: ride.rms_band[p] / passive.rms_band[p] - 1.0 for p in ride.rms_band}, peak)
 
 
-def _pushing_shares(result: SimulationResult, devices: tuple[str, ...],
-                    c0_ns_per_m: float) -> tuple[float, float]:
-    """Pushing shares of the device force ``F = c0 v_rel + force`` (samples, power)."""
-    keep = result.time_s >= float(result.metadata.get("analysis_start_s", 0.0)) - 1e-12
-    samples, power = 0.0, 0.0
+def _power_shares(result: SimulationResult, devices: tuple[str, ...], c0_ns_per_m: float,
+                  d_max: float) -> tuple[float, float, float]:
+    """Of the device force ``F = c0 v_rel + force``: share of samples that push, share of
+    power that pushes, share of power dissipated beyond ``d_max |v_rel|`` (each the
+    largest over the devices)."""
+    keep = _analysed(result)
+    samples, pushing, over = 0.0, 0.0, 0.0
     for d in devices:
         v = result[f"vrel_{d}"][keep]
-        p = (result[f"force_{d}"][keep] + c0_ns_per_m * v) * v
+        f = _device_force(result, d, c0_ns_per_m)[keep]
+        p = f * v
         samples = max(samples, float(np.mean(p < 0.0)))
         total = float(np.abs(p).sum())
-        power = max(power, float(-p[p < 0.0].sum()) / total if total > 0 else 0.0)
-    return samples, power
+        if total > 0:
+            pushing = max(pushing, float(-p[p < 0.0].sum()) / total)
+            excess = np.where(p > 0.0, np.abs(f) - d_max * np.abs(v), 0.0)
+            over = max(over, float((np.maximum(excess, 0.0) * np.abs(v)).sum()) / total)
+    return samples, pushing, over
 
 
 def valve_variants(ctrl: ControllerMatrices) -> dict[str, ControllerMatrices]:
@@ -162,9 +201,11 @@ def valve_variants(ctrl: ControllerMatrices) -> dict[str, ControllerMatrices]:
     return {
         "valve": ctrl,
         "valve, 3 d_max": dataclasses.replace(
-            ctrl, semi_active=dataclasses.replace(law, d_max=law.d_max * _RELAXED_D_MAX)),
+            ctrl, semi_active=dataclasses.replace(law, d_max=law.d_max * RELAXED_D_MAX)),
         "valve, no d_min": dataclasses.replace(
-            ctrl, semi_active=dataclasses.replace(law, d_min=_RELAXED_D_MIN)),
+            ctrl, semi_active=dataclasses.replace(law, d_min=RELAXED_D_MIN)),
+        "valve, both": dataclasses.replace(ctrl, semi_active=dataclasses.replace(
+            law, d_min=RELAXED_D_MIN, d_max=law.d_max * RELAXED_D_MAX)),
     }
 
 
@@ -190,9 +231,20 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         than the design record's, so that no design is judged on its own record).
     lead_in_s
         Start of the analysed part of the record [s].
+
+    Returns
+    -------
+    DeviceCost
+        The figures of each run of :data:`RUNS` and the linear loop's power shares.
+
+    Raises
+    ------
+    InputError
+        Not a semi-active scheme, or a design that fails or is refused (from
+        :func:`railride.validation.scheme_controller.design_scheme_controller`).
     """
     if not scheme.startswith("semi-active"):
-        raise ValueError(f"{scheme!r} is not a semi-active scheme")
+        raise InputError(f"scheme {scheme!r}: expected a semi-active scheme")
     stage_of(scheme)
     ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
                                     design_model=carbody, fs_hz=fs_hz,
@@ -204,9 +256,10 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
                                         dataclasses.replace(ctrl, semi_active=None), carbody)
     cases = [("linear", ClosedLoopCase(lin_plant, lin_ctrl))]
     cases += [(name, ClosedLoopCase(plant, k)) for name, k in valve_variants(ctrl).items()]
+    c0 = nominal_damper_of(ctrl)
     runs: dict[str, RunFigures | None] = {}
     failures: dict[str, str] = {}
-    shares = (float("nan"), float("nan"))
+    shares = (float("nan"),) * 3
     for name, case in cases:
         try:
             with np.errstate(over="ignore", invalid="ignore"):
@@ -219,8 +272,11 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         if not (np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC):
             runs[name], failures[name] = None, "diverged"
             continue
-        runs[name] = _figures(res, passive, plant.devices)
         if name == "linear":
-            shares = _pushing_shares(res, plant.devices, nominal_damper_of(ctrl))
+            runs[name] = _figures(res, passive, plant.devices, c0)
+            shares = _power_shares(res, plant.devices, c0, ctrl.semi_active.d_max)
+        else:
+            runs[name] = _figures(res, passive, plant.devices)
+    design = {k: ctrl.info[k] for k in _DESIGN_KEYS if k in ctrl.info}
     return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
-                      dict(passive.rms_wk), dict(passive.rms_band), failures)
+                      dict(passive.rms_wk), dict(passive.rms_band), failures, design)
