@@ -103,6 +103,25 @@ def test_report_files_and_schema(tiny):
     assert "stable (eigenvalues)" in text
 
 
+def test_report_splits_the_centre_at_15_hz(tiny):
+    # the two bands of the split table tile the stored PSD: they add in quadrature to its
+    # Wk RMS, which is the time-domain Wk RMS but for the content above the PSD's range
+    from railride.comfort.spectrum import rms_from_psd
+    from railride.validation._fmbs_report import _split, split_table
+
+    out, _, _, _ = tiny
+    data = json.loads((out / "validation.json").read_text())
+    rec = data["at_design_speed"]["fmbs"]["passive"]
+    lo, hi = _split(rec)
+    whole = rms_from_psd(rec["psd"]["f_hz"], rec["psd"]["centre"], "wk")
+    assert math.hypot(lo, hi) == pytest.approx(whole, rel=1e-9)
+    assert lo > hi > 0
+    assert whole == pytest.approx(rec["rms_wk"]["centre"], rel=0.15)
+    table = split_table(data)
+    assert table.count("\n") == 1 + len(SCHEMES) and "3-D 15-30 Hz" in table
+    assert "Wk RMS below and above 15 Hz" in (out / "index.md").read_text()
+
+
 def test_rerun_resumes_without_recomputing(tiny):
     out, cfg, track, first = tiny
     again = run_validation(load_vehicle(), track, cfg, out, progress=False, figures=False)

@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..comfort.spectrum import rms_from_psd
 from ..results import write_atomic
 from ._fmbs_cases import SCHEMES, reduction
 from .formulation_check import check_table
@@ -56,6 +57,41 @@ def summary_table(result: dict[str, Any]) -> str:
                  f"run the same controllers, designed on the {design} model (— where a design "
                  f"is unstable on that model); semi-active design rule: {rule} "
                  "(docs/controllers.md).")
+    return "\n".join(lines)
+
+
+#: Where :func:`split_table` splits the centre's Wk RMS [Hz]; its upper band ends at the
+#: stored PSDs' upper limit.
+SPLIT_HZ = 15.0
+
+
+def _split(rec: dict | None, pos: str = "centre") -> tuple[float, float]:
+    """Wk RMS of ``rec``'s stored PSD at ``pos`` below and above :data:`SPLIT_HZ`."""
+    psd = rec.get("psd") if rec else None
+    if not psd or pos not in psd:
+        return math.nan, math.nan
+    f = psd["f_hz"]
+    return (rms_from_psd(f, psd[pos], "wk", (0.0, SPLIT_HZ)),
+            rms_from_psd(f, psd[pos], "wk", (SPLIT_HZ, f[-1])))
+
+
+def split_table(result: dict[str, Any]) -> str:
+    """Centre Wk RMS below and above 15 Hz (from the stored PSDs) of the FE-matched model
+    and the 3-D model, with each scheme's change against its model's passive car."""
+    at = result.get("at_design_speed", {})
+    fm, fe = at.get("fmbs", {}), at.get("ninedof_fe", {})
+    top = (fm.get("passive") or {}).get("psd", {}).get("f_hz", [math.nan])[-1]
+    hi = f"{SPLIT_HZ:g}-{top:g} Hz" if math.isfinite(top) else f"above {SPLIT_HZ:g} Hz"
+    lines = [f"| scheme | matched 0-{SPLIT_HZ:g} Hz | matched {hi} | 3-D 0-{SPLIT_HZ:g} Hz | "
+             f"3-D {hi} |", "|---|---|---|---|---|"]
+    base = {"matched": _split(fe.get("passive")), "3-D": _split(fm.get("passive"))}
+    for s in SCHEMES:
+        cells = []
+        for model, rec in (("matched", fe.get(s)), ("3-D", fm.get(s))):
+            for k, x in enumerate(_split(rec)):
+                ch = "" if s == "passive" else f" ({_pct(reduction(x, base[model][k]))})"
+                cells.append(f"{_f(x)}{ch}")
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
@@ -320,6 +356,11 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "Controller off (dampers replaced by the residual damping only), 3-D model, "
             "Wk RMS [m/s²]: the baseline a mechatronic stage starts from.", "",
             _baseline_table(result), "",
+            f"Car-body centre, Wk RMS below and above {SPLIT_HZ:g} Hz [m/s²] (from the "
+            "stored PSDs; the two add in quadrature to the Wk RMS up to their upper limit) "
+            "and the change against each model's passive car: what each model's scheme "
+            "does in the band the simplified model is built for and above it.", "",
+            split_table(result), "",
             "## Lateral and overall comfort, 3-D model (EN 12299, Sperling) [m/s²]", "",
             _comfort_table(result), "",
             "## Wheel-rail contact of the 3-D runs", "", lateral_table(result), "",
