@@ -226,7 +226,7 @@ def test_pulling_contact_is_flagged(vehicle, speed):
     with pytest.warns(UserWarning, match="contact pulls") as record:
         r = simulate_inputs(vehicle, wi, lead_in_s=0.5, settings=_settings("linearised"))
     texts = [str(w.message) for w in record]
-    # the lift is said once; any other validity reason has its own line
+    # the lift is said once (the Y/Q and flange figures of a lifted wheel follow from it)
     assert sum("contact pulls" in t or "wheel lift" in t for t in texts) == 1
     assert r.metadata["min_wheel_load_n"] < 0.0
     assert not r.diagnostics.valid

@@ -463,9 +463,8 @@ def _result(fm, lin, rails, lead_in_s, metadata, X, off, Sa, Sao, Sae, b_el, ele
         warnings.warn(f"linearised run outside its validity: the linear contact pulls (wheel "
                       f"{worst} down to {lifted[worst]['min_normal_force_n']:.0f} N; wheels "
                       f"{', '.join(lifted)})", UserWarning, stacklevel=3)
-    others = [r for r in reasons if not r.startswith("wheel lift")]   # said just above
-    if others:          # a lift does not hide the lateral reasons
-        warnings.warn("linearised run outside its validity: " + "; ".join(others),
+    elif not lateral.validity.valid:
+        warnings.warn("linearised run outside its validity: " + "; ".join(reasons),
                       UserWarning, stacklevel=3)
     sim_time = (X.shape[0] - 1) * h
     min_load = float(loads.min())
