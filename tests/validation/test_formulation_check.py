@@ -57,6 +57,25 @@ def test_a_deviation_beyond_the_bound_warns_naming_scheme_and_position():
     assert "**beyond**" in check_table(rec)
 
 
+def test_the_check_runs_warnings_are_said_in_one_line_and_kept():
+    # each check run's own warnings (e.g. a flange deflection past Nadal's limit) are in
+    # its record; the check says them once, not once per run
+    cases = [_case(s, f) for s in ("passive", "active-primary")
+             for f in ("linearised", "multibody")]
+    flange = "the run left the contact model's validity: flange deflection 5.40 mm"
+    recs = [{**_rms(0.4, 0.3, 0.2), "warnings": [flange]},
+            {**_rms(0.4, 0.3, 0.2), "warnings": [flange]},
+            _rms(0.3, 0.2, 0.2), {**_rms(0.3, 0.2, 0.2), "warnings": [flange, "other"]}]
+    with pytest.warns(UserWarning) as got:
+        rec = check_record(cases, recs)
+    (w,) = got
+    assert str(w.message).startswith("formulation check: 3 of 4 runs warned, e.g. passive "
+                                     "(linearised): " + flange)
+    assert rec["within_bound"]
+    assert rec["schemes"]["active-primary"]["warnings"] == {"multibody": [flange, "other"]}
+    assert set(rec["schemes"]["passive"]["warnings"]) == {"linearised", "multibody"}
+
+
 def test_report_text_without_a_check_names_the_formulation_that_ran():
     assert check_record([], []) is None
     assert "ran linearised; the formulation check was switched off" in check_table(None)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+import warnings
 from typing import Any, Hashable, Sequence
 
 import numpy as np
@@ -192,18 +193,23 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
                                                      "nominal_damping_ns_per_m")
                            if k in ctrl.info}
     t0 = time.perf_counter()
-    try:
-        result = simulate_inputs(vehicle, wi, setup.lead_in_s, flexible, actuators,
-                                 settings, metadata={"track": track.source})
-    except Exception as exc:  # a diverging controlled run: record it, do not lose the sweep
-        if not case.scheme.mechatronic:
-            raise
-        return {"failed": f"{type(exc).__name__}: {exc}".splitlines()[0], **extra}
+    # a check run's warnings go into its record; the check says them in one line
+    with warnings.catch_warnings(record=check) as caught:
+        if check:
+            warnings.simplefilter("default")
+        try:
+            result = simulate_inputs(vehicle, wi, setup.lead_in_s, flexible, actuators,
+                                     settings, metadata={"track": track.source})
+        except Exception as exc:  # a diverging controlled run: record it, keep the sweep
+            if not case.scheme.mechatronic:
+                raise
+            return {"failed": f"{type(exc).__name__}: {exc}".splitlines()[0], **extra}
     history = bool(case.option("history", False))
     rec = summarise(result, devices, history)
     if check:
         return {**rec, "realtime_factor": result.diagnostics.realtime_factor,
-                "formulation": settings.vehicle_formulation}
+                "formulation": settings.vehicle_formulation,
+                "warnings": [str(w.message) for w in caught or ()]}
     rec["comfort"] = carbody_comfort(result).to_dict()   # lateral and overall (EN 12299)
     if history:   # the design-speed cases: where on the floor it is worst
         rec["comfort_map"] = floor_map_record(vehicle, result)

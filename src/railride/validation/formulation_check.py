@@ -47,7 +47,9 @@ def check_cases(make_case: Callable[..., Case], schemes: Sequence[str], hinf_sf:
 def check_record(cases: Sequence[Case], records: Sequence[dict[str, Any]]
                  ) -> dict[str, Any] | None:
     """Wk RMS of both formulations and the deviation per scheme and position; warns once
-    if any deviation is beyond :data:`BOUND`. None without check cases."""
+    if any deviation is beyond :data:`BOUND`, and once for the check runs' own warnings
+    (which their records keep, ``warnings``, instead of saying each). None without check
+    cases."""
     runs: dict[str, dict[str, dict]] = {}
     duration = None
     for c, r in zip(cases, records):
@@ -72,6 +74,18 @@ def check_record(cases: Sequence[Case], records: Sequence[dict[str, Any]]
                 if math.isfinite(d) and abs(d) > abs(worst[0]):
                     worst = (d, scheme, p)
         schemes[scheme] = row
+    said = {f"{scheme} ({form})": by[form]["warnings"] for scheme, by in runs.items()
+            for form in FORMULATIONS if by.get(form, {}).get("warnings")}
+    for scheme, by in runs.items():
+        w = {f: by[f]["warnings"] for f in FORMULATIONS if by.get(f, {}).get("warnings")}
+        if w:
+            schemes[scheme]["warnings"] = w
+    if said:
+        first = next(iter(said.values()))[0]
+        n_runs = sum(len(by) for by in runs.values())
+        warnings.warn(f"formulation check: {len(said)} of {n_runs} runs warned, e.g. "
+                      f"{next(iter(said))}: {first} (all in validation.json, "
+                      "formulation_check)", UserWarning, stacklevel=2)
     within = all("deviation" in r and all(abs(d) <= BOUND for d in r["deviation"].values())
                  for r in schemes.values())
     if not within:
