@@ -7,7 +7,7 @@ semi-active control of vertical car-body vibration to improve ride comfort"). Wh
 design asks the device to push, the valve gives ``d_min v_rel`` instead. How much of the
 design's effect survives is therefore a property of the design and of the vehicle, and it
 can be measured without the 3-D model: :func:`device_cost` runs one design on the 9-DOF
-design model four ways on the same track record,
+design model five ways on the same track record,
 
 ``linear``
     the design's own loop, the device an ideal force element with the same first-order lag
@@ -55,7 +55,7 @@ from ..track import WheelInputs
 from ..vehicle import Vehicle
 from .scheme_controller import design_scheme_controller
 
-#: The four ways a design runs (module docstring), in the order of :attr:`DeviceCost.runs`.
+#: The five ways a design runs (module docstring), in the order of :attr:`DeviceCost.runs`.
 RUNS = ("linear", "valve", "valve, 3 d_max", "valve, no d_min", "valve, both")
 
 RELAXED_D_MAX = 3.0         # factor on d_max in "valve, 3 d_max" and "valve, both"
@@ -117,8 +117,8 @@ class DeviceCost:
         positive and ``F v_rel > 0``), largest over the devices
     passive_rms_wk, passive_rms_band : the passive car's Wk and 8.5-9.5 Hz band RMS on the
         same record, front / centre / rear [m/s^2] (their squared ratio at the centre is
-        the share of the centre's weighted variance that lies in the bending band: what a
-        scheme acting on the band alone can remove; Wk is 1.0 there within 4 %)
+        the share of the centre's weighted variance that lies in the 8.5-9.5 Hz band, where
+        Wk is 1.0 within 4 %)
     """
 
     scheme: str
@@ -212,7 +212,7 @@ def valve_variants(ctrl: ControllerMatrices) -> dict[str, ControllerMatrices]:
 def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule: str,
                 carbody: str, inputs: WheelInputs, fs_hz: float,
                 lead_in_s: float) -> DeviceCost:
-    """Run one semi-active design on its 9-DOF design model four ways (module docstring).
+    """Run one semi-active design on its 9-DOF design model five ways (module docstring).
 
     Parameters
     ----------
