@@ -122,6 +122,29 @@ def test_report_splits_the_centre_at_15_hz(tiny):
     assert "Wk RMS below and above 15 Hz" in (out / "index.md").read_text()
 
 
+def test_split_table_cells_and_a_failed_run():
+    # each cell is the band's Wk RMS and its change against the same model's passive car;
+    # a failed run has no PSD and shows a dash
+    from railride.validation._fmbs_report import split_table
+
+    f = np.linspace(0.0, 30.0, 151)
+    flat = np.full_like(f, 1e-3)
+
+    def rec(scale):
+        return {"psd": {"f_hz": f.tolist(), "centre": (scale * flat).tolist()}}
+
+    fm = {s: rec(1.0) for s in SCHEMES}
+    fm["semi-active-secondary"] = rec(0.25)          # half the RMS in both bands
+    fm["active-primary"] = {"failed": "SolverError: diverged"}
+    table = split_table({"at_design_speed": {"fmbs": fm, "ninedof_fe": {}}})
+    row = next(r for r in table.splitlines() if r.startswith("| semi-active-secondary"))
+    cells = [c.strip() for c in row.split("|")[1:-1]]
+    assert cells[1] == cells[2] == "—"               # no matched model in this result
+    assert cells[3].endswith("(-50 %)") and cells[4].endswith("(-50 %)")
+    failed = next(r for r in table.splitlines() if r.startswith("| active-primary"))
+    assert failed.count("—") >= 4
+
+
 def test_rerun_resumes_without_recomputing(tiny):
     out, cfg, track, first = tiny
     again = run_validation(load_vehicle(), track, cfg, out, progress=False, figures=False)

@@ -76,6 +76,26 @@ def test_the_check_runs_warnings_are_said_in_one_line_and_kept():
     assert set(rec["schemes"]["passive"]["warnings"]) == {"linearised", "multibody"}
 
 
+def test_a_check_run_keeps_its_user_warnings_and_says_the_others():
+    from railride.validation._fmbs_cases import kept_user_warnings
+
+    with pytest.warns(RuntimeWarning, match="overflow"):
+        with kept_user_warnings(True) as said:
+            warnings.warn("flange deflection 5.40 mm", UserWarning)
+            warnings.warn("overflow", RuntimeWarning)
+    assert said == ["flange deflection 5.40 mm"]
+    # a run that raises: every warning is said, none is lost
+    with pytest.warns(UserWarning, match="before the end"), pytest.raises(ValueError):
+        with kept_user_warnings(True) as said:
+            warnings.warn("before the end", UserWarning)
+            raise ValueError("diverged")
+    # not a check run: nothing is caught
+    with pytest.warns(UserWarning, match="said"):
+        with kept_user_warnings(False) as said:
+            warnings.warn("said", UserWarning)
+    assert said == []
+
+
 def test_report_text_without_a_check_names_the_formulation_that_ran():
     assert check_record([], []) is None
     assert "ran linearised; the formulation check was switched off" in check_table(None)

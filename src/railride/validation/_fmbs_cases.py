@@ -12,11 +12,12 @@ the track (same spec and seed, same profile).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import time
 import warnings
-from typing import Any, Hashable, Sequence
+from typing import Any, Hashable, Iterator, Sequence
 
 import numpy as np
 
@@ -193,23 +194,24 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
                                                      "nominal_damping_ns_per_m")
                            if k in ctrl.info}
     t0 = time.perf_counter()
-    # a check run's warnings go into its record; the check says them in one line
-    with warnings.catch_warnings(record=check) as caught:
-        if check:
-            warnings.simplefilter("default")
+    failure = None
+    # a check run's user warnings go into its record; the check says them in one line
+    with kept_user_warnings(check) as said:
         try:
             result = simulate_inputs(vehicle, wi, setup.lead_in_s, flexible, actuators,
                                      settings, metadata={"track": track.source})
         except Exception as exc:  # a diverging controlled run: record it, keep the sweep
             if not case.scheme.mechatronic:
                 raise
-            return {"failed": f"{type(exc).__name__}: {exc}".splitlines()[0], **extra}
+            failure = f"{type(exc).__name__}: {exc}".splitlines()[0]
+    kept = {"warnings": said} if check else {}
+    if failure is not None:
+        return {"failed": failure, **extra, **kept}
     history = bool(case.option("history", False))
     rec = summarise(result, devices, history)
     if check:
         return {**rec, "realtime_factor": result.diagnostics.realtime_factor,
-                "formulation": settings.vehicle_formulation,
-                "warnings": [str(w.message) for w in caught or ()]}
+                "formulation": settings.vehicle_formulation, **kept}
     rec["comfort"] = carbody_comfort(result).to_dict()   # lateral and overall (EN 12299)
     if history:   # the design-speed cases: where on the floor it is worst
         rec["comfort_map"] = floor_map_record(vehicle, result)
@@ -226,6 +228,32 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
                       "max_flange_deflection_m": lat.max_flange_deflection_m,
                       "validity": lat.validity.to_dict()}
     return rec
+
+
+@contextlib.contextmanager
+def kept_user_warnings(keep: bool) -> Iterator[list[str]]:
+    """With ``keep``, the user warnings issued inside are kept (their messages appended to
+    the yielded list once the block ends) instead of said; every other warning is issued
+    again after the block under the caller's filters, and if the block raises, all of
+    them are. Without ``keep`` nothing is caught."""
+    kept: list[str] = []
+    if not keep:
+        yield kept
+        return
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            yield kept
+    except BaseException:
+        for w in caught:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+        raise
+    for w in caught:
+        if issubclass(w.category, UserWarning):
+            kept.append(str(w.message))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 def _stability(vehicle: Vehicle, flexible: Any, setup: ValidationSetup,

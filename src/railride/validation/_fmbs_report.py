@@ -89,7 +89,8 @@ def split_table(result: dict[str, Any]) -> str:
         cells = []
         for model, rec in (("matched", fe.get(s)), ("3-D", fm.get(s))):
             for k, x in enumerate(_split(rec)):
-                ch = "" if s == "passive" else f" ({_pct(reduction(x, base[model][k]))})"
+                change = reduction(x, base[model][k])
+                ch = "" if s == "passive" or not math.isfinite(change) else f" ({_pct(change)})"
                 cells.append(f"{_f(x)}{ch}")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
