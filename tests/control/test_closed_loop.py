@@ -235,3 +235,19 @@ def test_controller_rate_must_match_simulation(plants, inputs, lqg_semi):
     with pytest.raises(InputError, match="controller interval"):
         simulate_closed_loop([ClosedLoopCase(plants["semi-active-secondary"], lqg_semi)],
                              inputs.displacement, inputs.velocity, 500.0)
+
+
+def test_a_valve_too_stiff_for_the_held_force_is_refused(plants, inputs, lqg_semi_primary):
+    # F = c v_rel[k] held over each sample is an explicit step: at 100 times the built-in
+    # d_max it grows on the primary stage's masses (the run diverged before this check);
+    # the built-in coefficient range passes with room
+    from railride.control.semi_active_loop import check_valve_hold
+
+    plant = plants["semi-active-primary"]
+    P = valve_plant(plant, 1.0 / FS)
+    law = lqg_semi_primary.semi_active
+    assert check_valve_hold(P, plant.vrel_names, 10 * law.d_max, "x") < 1.0
+    stiff = lqg_semi_primary.with_semi_active(SemiActiveLaw(law.d_min, 100 * law.d_max))
+    w = _short(inputs, 2000)
+    with pytest.raises(InputError, match=r"d_max = 1e\+07 N s/m is too large"):
+        _batch_loop([ClosedLoopCase(plant, stiff)], [plant.discretise(1.0 / FS)], w)

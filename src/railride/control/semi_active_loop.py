@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+from ..errors import InputError
 from ..ninedof.model import TRACK_INPUTS
 from ..ninedof.simulate import foh_matrices
 from .actuators import semi_active_coefficient
@@ -65,6 +66,39 @@ def valve_plant(plant: ControlPlant, dt_s: float) -> ValvePlant:
     Ad, B0, B1 = foh_matrices(s.A[:n, :n], B, dt_s)
     return ValvePlant(float(dt_s), Ad, B0[:, :nw], B1[:, :nw], B0[:, nw:] + B1[:, nw:],
                       s.C[:, :n], s.D[:, :nw], s.output_names, s.C[:, n:].copy())
+
+
+def check_valve_hold(P: ValvePlant, vrel_names: Sequence[str], d_max: float,
+                     what: str) -> float:
+    """Spectral radius of the valve loop with every device held at ``d_max``; an
+    :class:`InputError` if it is 1 or more.
+
+    The loop holds each device's force ``F = c v_rel[k]`` over a sample (the velocity of
+    the sample's start), an explicit step: a coefficient large against the masses it acts
+    on and the sample interval makes it grow although the damper only dissipates (about
+    ``c dt / m > 2`` for one mass ``m``; 100 times the built-in car's ``d_max`` does so at
+    1 ms). The 3-D model evaluates ``c v_rel`` inside each implicit step and has no such
+    limit.
+
+    Parameters
+    ----------
+    P
+        The valve plant (:func:`valve_plant`) at the loop's interval.
+    vrel_names
+        The devices' relative-velocity outputs, in device order.
+    d_max
+        Largest valve coefficient [N s/m].
+    what
+        Name of the case for the message.
+    """
+    Cv, _ = P.rows(list(vrel_names))
+    rho = float(np.abs(np.linalg.eigvals(P.Ad + d_max * (P.Bu @ Cv))).max())
+    if not rho < 1.0:
+        raise InputError(f"{what}: semi-active d_max = {d_max:g} N s/m is too large for the "
+                         f"9-DOF valve loop, which holds F = c v_rel over each "
+                         f"{P.dt_s * 1e3:g} ms sample (spectral radius {rho:.4f} with every "
+                         "valve at d_max); lower d_max or raise the rate")
+    return rho
 
 
 @dataclass
@@ -123,6 +157,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     valve = [c.controller.semi_active is not None and c.controller.semi_active.is_valve
              for c in cases]
     vcache: dict[tuple, ValvePlant] = {}
+    checked: set[tuple] = set()
 
     def plant_of(b: int) -> DiscretePlant:
         if not valve[b]:
@@ -130,8 +165,12 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         c = cases[b].plant
         key = (c.scheme, c.lag.time_constant_s, c.params, getattr(c, "cache_key", None),
                plants[b].dt_s)
+        d_max = cases[b].controller.semi_active.d_max
         if key not in vcache:
             vcache[key] = valve_plant(c, plants[b].dt_s)
+        if (key, d_max) not in checked:
+            check_valve_hold(vcache[key], c.vrel_names, d_max, c.scheme)
+            checked.add((key, d_max))
         return vcache[key]
 
     plants = [plant_of(b) for b in range(B)]
