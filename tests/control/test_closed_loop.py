@@ -247,6 +247,14 @@ def test_a_valve_too_stiff_for_the_held_force_is_refused(plants, inputs, lqg_sem
     P = valve_plant(plant, 1.0 / FS)
     law = lqg_semi_primary.semi_active
     assert check_valve_hold(P, plant.vrel_names, 10 * law.d_max, "x") < 1.0
+    with pytest.raises(InputError):             # 3 MN s/m on the light bogie frames
+        check_valve_hold(P, plant.vrel_names, 30 * law.d_max, "x")
+    sec = plants["semi-active-secondary"]
+    P2 = valve_plant(sec, 1.0 / FS)
+    assert check_valve_hold(P2, sec.vrel_names, law.d_max, "x") < 1.0
+    assert check_valve_hold(P2, sec.vrel_names, 30 * law.d_max, "x") < 1.0
+    with pytest.raises(InputError):
+        check_valve_hold(P2, sec.vrel_names, 100 * law.d_max, "x")
     stiff = lqg_semi_primary.with_semi_active(SemiActiveLaw(law.d_min, 100 * law.d_max))
     w = _short(inputs, 2000)
     with pytest.raises(InputError, match=r"d_max = 1e\+07 N s/m is too large"):
