@@ -30,7 +30,7 @@ from railride.errors import InputError, RailrideError
 from railride.results import package_versions, write_json_atomic
 from railride.track import Irregularity, wheel_inputs
 from railride.validation.semi_active_limits import (RELAXED_D_MAX, RELAXED_D_MIN, RUNS,
-                                                    device_cost)
+                                                    device_cost, passive_ride)
 from railride.vehicle import load_vehicle
 
 FS_HZ = 1000.0
@@ -105,12 +105,13 @@ def _sweep(args, sfs, controllers, rules) -> dict:
           + "  ".join(f"{r:>22s}" for r in RUNS))
     print(" " * 63 + "  ".join(f"{'front/centre/band %':>22s}" for _ in RUNS))
     with blas_threads(1):
+        passive = passive_ride(vehicle, args.carbody, inputs, FS_HZ, LEAD_IN_S)
         for scheme in SCHEMES:
             for controller in controllers:
                 for rule in rules:
                     for sf in sfs:
                         c = device_cost(vehicle, scheme, controller, sf, rule, args.carbody,
-                                        inputs, FS_HZ, LEAD_IN_S)
+                                        inputs, FS_HZ, LEAD_IN_S, passive)
                         records.append(c.to_dict())
                         print(f"{scheme:22s} {controller:5s} {rule:15s} {sf:4g} "
                               f"{_share(c.pushing_power_share)} "

@@ -77,7 +77,7 @@ def test_the_check_runs_warnings_are_said_in_one_line_and_kept():
 
 
 def test_a_check_run_keeps_its_user_warnings_and_says_the_others():
-    from railride.validation._fmbs_cases import kept_user_warnings
+    from railride.validation.engine import kept_user_warnings
 
     with pytest.warns(RuntimeWarning, match="overflow"):
         with kept_user_warnings(True) as said:

@@ -12,12 +12,10 @@ the track (same spec and seed, same profile).
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import math
 import time
-import warnings
-from typing import Any, Hashable, Iterator, Sequence
+from typing import Any, Hashable, Sequence
 
 import numpy as np
 
@@ -33,7 +31,8 @@ from ..vehicle import Vehicle
 from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, ValidationSetup,
                           build_track, design_key, design_plant, for_scheme, make_design,
                           ninedof_carbody, run_inputs, vehicle_variant)
-from .engine import Case, DesignFailure, DesignKey, Runner, labelled_warnings
+from .engine import (Case, DesignFailure, DesignKey, Runner, kept_user_warnings,
+                     labelled_warnings)
 
 __all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
            "ValidationRunner", "ValidationSetup", "build_track", "design_key",
@@ -228,32 +227,6 @@ def run_fmbs_case(case: Case, design: Any = None) -> dict[str, Any]:
                       "max_flange_deflection_m": lat.max_flange_deflection_m,
                       "validity": lat.validity.to_dict()}
     return rec
-
-
-@contextlib.contextmanager
-def kept_user_warnings(keep: bool) -> Iterator[list[str]]:
-    """With ``keep``, the user warnings issued inside are kept (their messages appended to
-    the yielded list once the block ends) instead of said; every other warning is issued
-    again after the block under the caller's filters, and if the block raises, all of
-    them are. Without ``keep`` nothing is caught."""
-    kept: list[str] = []
-    if not keep:
-        yield kept
-        return
-    caught: list = []
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("default")
-            yield kept
-    except BaseException:
-        for w in caught:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-        raise
-    for w in caught:
-        if issubclass(w.category, UserWarning):
-            kept.append(str(w.message))
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 def _stability(vehicle: Vehicle, flexible: Any, setup: ValidationSetup,

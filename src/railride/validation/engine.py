@@ -17,13 +17,14 @@ simulate them; :func:`railride.validation.runner.run_cases` does the rest:
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Callable, Hashable, Iterable, Sequence
+from typing import Any, Callable, Hashable, Iterable, Iterator, Sequence
 
 from ..results import write_json_atomic
 from ..schemes import Scheme
@@ -191,6 +192,12 @@ class Case:
         return digest(self.to_json())
 
 
+def _say_again(caught: Iterable[warnings.WarningMessage], prefix: str = "") -> None:
+    """Issue recorded warnings again, under the caller's filters."""
+    for w in caught:
+        warnings.warn_explicit(f"{prefix}{w.message}", w.category, w.filename, w.lineno)
+
+
 def labelled_warnings(case: Case, run: Callable[..., Any], *args: Any) -> Any:
     """``run(case, *args)``, each warning it issues issued again with the case's
     :meth:`~Case.label` in front (one line that says which case it came from)."""
@@ -200,9 +207,29 @@ def labelled_warnings(case: Case, run: Callable[..., Any], *args: Any) -> Any:
             warnings.simplefilter("default")
             return run(case, *args)
     finally:      # after the recording context: under the caller's filters
-        for w in caught:
-            warnings.warn_explicit(f"{case.label()}: {w.message}", w.category, w.filename,
-                                   w.lineno)
+        _say_again(caught, f"{case.label()}: ")
+
+
+@contextlib.contextmanager
+def kept_user_warnings(keep: bool) -> Iterator[list[str]]:
+    """With ``keep``, the user warnings issued inside are kept (their messages appended to
+    the yielded list once the block ends) instead of said; every other warning is issued
+    again after the block under the caller's filters, and if the block raises, all of
+    them are. Without ``keep`` nothing is caught."""
+    kept: list[str] = []
+    if not keep:
+        yield kept
+        return
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            yield kept
+    except BaseException:
+        _say_again(caught)
+        raise
+    kept.extend(str(w.message) for w in caught if issubclass(w.category, UserWarning))
+    _say_again(w for w in caught if not issubclass(w.category, UserWarning))
 
 
 def make_options(**values: Any) -> tuple[tuple[str, Any], ...]:

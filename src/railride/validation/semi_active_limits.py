@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from ..comfort.ride import ride_metrics
+from ..comfort.ride import RideMetrics, ride_metrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop, nominal_damper_of
 from ..errors import DesignError, InputError
@@ -161,7 +161,7 @@ def _device_force(result: SimulationResult, d: str, c0_ns_per_m: float) -> np.nd
     return f + c0_ns_per_m * result[f"vrel_{d}"] if c0_ns_per_m else f
 
 
-def _figures(result: SimulationResult, passive: Any, devices: tuple[str, ...],
+def _figures(result: SimulationResult, passive: RideMetrics, devices: tuple[str, ...],
              c0_ns_per_m: float = 0.0) -> RunFigures:
     ride = ride_metrics(result)
     keep = _analysed(result)
@@ -209,9 +209,16 @@ def valve_variants(ctrl: ControllerMatrices) -> dict[str, ControllerMatrices]:
     }
 
 
+def passive_ride(vehicle: Vehicle, carbody: str, inputs: WheelInputs, fs_hz: float,
+                 lead_in_s: float) -> RideMetrics:
+    """Ride figures of the passive 9-DOF car (car body ``carbody``) on ``inputs``."""
+    return ride_metrics(simulate_passive(vehicle, inputs.displacement, inputs.velocity,
+                                         fs_hz, lead_in_s, carbody=carbody))
+
+
 def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule: str,
-                carbody: str, inputs: WheelInputs, fs_hz: float,
-                lead_in_s: float) -> DeviceCost:
+                carbody: str, inputs: WheelInputs, fs_hz: float, lead_in_s: float,
+                passive: RideMetrics | None = None) -> DeviceCost:
     """Run one semi-active design on its 9-DOF design model five ways (module docstring).
 
     Parameters
@@ -231,6 +238,9 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         than the design record's, so that no design is judged on its own record).
     lead_in_s
         Start of the analysed part of the record [s].
+    passive
+        :func:`passive_ride` of the same vehicle, car body and record, if already known
+        (a sweep computes it once); computed otherwise.
 
     Returns
     -------
@@ -250,8 +260,8 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
                                     design_model=carbody, fs_hz=fs_hz,
                                     semi_active_design=rule).matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
-    passive = ride_metrics(simulate_passive(vehicle, inputs.displacement, inputs.velocity,
-                                            fs_hz, lead_in_s, carbody=carbody))
+    if passive is None:
+        passive = passive_ride(vehicle, carbody, inputs, fs_hz, lead_in_s)
     lin_plant, lin_ctrl = designed_loop(vehicle, stage_of(scheme),
                                         dataclasses.replace(ctrl, semi_active=None), carbody)
     cases = [("linear", ClosedLoopCase(lin_plant, lin_ctrl))]
