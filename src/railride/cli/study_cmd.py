@@ -10,6 +10,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..results import write_json_atomic
 from ..vehicle import load_vehicle
+from . import load_robustness_cmd
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg, add_carbody_args,
                      add_semi_active_design_arg, add_track_args, add_vehicle_args,
                      build_track, positive_arg, speed_ms, track_metadata)
@@ -66,6 +67,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--fs-hz", type=float, default=1000.0, help="controller rate [Hz]")
     c.add_argument("--json", metavar="OUT", help="write the calibration record")
     c.set_defaults(run=run_calibration)
+    load_robustness_cmd.add_parser(ssub)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -161,8 +161,10 @@ def _device_force(result: SimulationResult, d: str, c0_ns_per_m: float) -> np.nd
     return f + c0_ns_per_m * result[f"vrel_{d}"] if c0_ns_per_m else f
 
 
-def _figures(result: SimulationResult, passive: RideMetrics, devices: tuple[str, ...],
-             c0_ns_per_m: float = 0.0) -> RunFigures:
+def run_figures(result: SimulationResult, passive: RideMetrics, devices: tuple[str, ...],
+                c0_ns_per_m: float = 0.0) -> RunFigures:
+    """Ride figures of a 9-DOF run against ``passive`` (same model and record), with the
+    largest force of ``devices`` [N] (plus a nominal damper's ``c0 v_rel``, [N s/m])."""
     ride = ride_metrics(result)
     keep = _analysed(result)
     peak = max(float(np.abs(_device_force(result, d, c0_ns_per_m)[keep]).max())
@@ -283,10 +285,10 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
             runs[name], failures[name] = None, "diverged"
             continue
         if name == "linear":
-            runs[name] = _figures(res, passive, plant.devices, c0)
+            runs[name] = run_figures(res, passive, plant.devices, c0)
             shares = _power_shares(res, plant.devices, c0, ctrl.semi_active.d_max)
         else:
-            runs[name] = _figures(res, passive, plant.devices)
+            runs[name] = run_figures(res, passive, plant.devices)
     design = {k: ctrl.info[k] for k in _DESIGN_KEYS if k in ctrl.info}
     return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
                       dict(passive.rms_wk), dict(passive.rms_band), failures, design)

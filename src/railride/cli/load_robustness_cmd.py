@@ -1,0 +1,174 @@
+"""``railride study load-robustness``: each scheme's design over levels of the H-infinity
+force weight, on its design model: what it does there and over which car-body mass and
+suspension factors its loop stays stable (:mod:`railride.validation.load_robustness`)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..results import package_versions, write_json_atomic
+from ..schemes import MECHATRONIC
+from ..track import wheel_inputs
+from ..vehicle import load_vehicle
+from .common import (LEAD_IN_S, actuator_level, add_carbody_args, add_track_args,
+                     add_vehicle_args, build_track, positive_arg, speed_ms, track_metadata)
+
+DEFAULT_LEVELS = "table2,force,8e-5,1.6e-4"
+REQUIRED_CHANGE = 0.2
+"""The load and suspension change every design should stand (the robustness rows') [-]."""
+
+
+def add_parser(ssub: argparse._SubParsersAction) -> None:
+    """Add ``load-robustness`` to the ``study`` actions."""
+    q = ssub.add_parser(
+        "load-robustness",
+        help="each scheme's design over H-infinity force-weight levels on its design model: "
+             "ride, disk margin, car-body mass and suspension ranges it stays stable over",
+        description="Design each scheme as the validation does, at each level of the "
+                    "H-infinity force weight W_act (LQG once), and measure on the design "
+                    "model: the Wk RMS change against the passive car on an evaluation "
+                    "record (seed 2: not the designs' own record), the peak device force, "
+                    "the disk margin, and the car-body mass and suspension factors (5 %% "
+                    "grid, up to +-30 %%) over which the loop stays stable. With --json, an "
+                    "interrupted run resumes from the file.")
+    add_vehicle_args(q)
+    add_track_args(q, default_duration_s=60.0)
+    q.set_defaults(seed=2)
+    q.add_argument("--levels", default=DEFAULT_LEVELS,
+                   help="W_act levels, comma-separated: table2, force or numbers [1/N] "
+                        f"(default {DEFAULT_LEVELS})")
+    q.add_argument("--schemes", default=",".join(MECHATRONIC),
+                   help="mechatronic schemes, comma-separated (default all four)")
+    q.add_argument("--controllers", default="hinf,lqg", help="hinf, lqg or both")
+    q.add_argument("--sf", type=float, default=1.0, help="scaling factor SF (default 1)")
+    q.add_argument("--fs-hz", type=float, default=1000.0, help="controller rate [Hz]")
+    add_carbody_args(q, default="fe", with_fmax=False)
+    q.add_argument("--json", metavar="OUT", help="write (and resume from) the records")
+    q.set_defaults(run=run)
+
+
+def _items(text: str, flag: str, allowed: tuple[str, ...]) -> list[str]:
+    items = [s.strip() for s in text.split(",") if s.strip()]
+    bad = [s for s in items if s not in allowed]
+    if not items or bad:
+        raise InputError(f"{flag} = {text!r}: expected a comma-separated list of "
+                         f"{', '.join(allowed)}")
+    return items
+
+
+def _levels(text: str) -> list[float]:
+    items = [s.strip() for s in text.split(",") if s.strip()]
+    try:
+        if items:
+            return [actuator_level(s) for s in items]
+    except InputError:
+        pass
+    raise InputError(f"--levels = {text!r}: expected a comma-separated list of table2, force "
+                     "or positive numbers [1/N]")
+
+
+def _config(args, vehicle, levels, schemes, controllers) -> dict:
+    return {"vehicle": vehicle.name, "carbody": args.carbody, "levels_per_n": levels,
+            "schemes": schemes, "controllers": controllers, "sf": args.sf,
+            "speed_kmh": args.speed_kmh, "fs_hz": args.fs_hz, "duration_s": args.duration_s,
+            "lead_in_s": LEAD_IN_S, **track_metadata(args)}
+
+
+def _resumed(path: str | None, config: dict) -> list[dict]:
+    if not path or not Path(path).exists():
+        return []
+    try:
+        old = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--json {path}: cannot resume from it ({exc}); remove it or "
+                         "choose another file") from None
+    if not isinstance(old, dict) or old.get("config") != json.loads(json.dumps(config)):
+        raise InputError(f"--json {path}: holds another sweep's records; remove it or "
+                         "choose another file")
+    return list(old.get("records", []))
+
+
+def _range_text(r: dict) -> str:
+    text = f"{r['lower']:.2f}-{r['upper']:.2f}"
+    worst = [p for p in (r["pole_below"], r["pole_above"]) if p]
+    if worst:
+        text += " (" + ", ".join(f"{p['f_hz']:.1f} Hz {p['label']}" for p in worst) + ")"
+    return text
+
+
+def _row(rec: dict) -> str:
+    level = "-" if rec["level_per_n"] is None else f"{rec['level_per_n']:.2g}"
+    ride = rec["ride"]
+    cut = ("diverged" if ride is None else
+           f"{100 * ride['change_wk']['front']:+5.0f}/{100 * ride['change_wk']['centre']:+5.0f}"
+           f"/{100 * ride['change_band']['centre']:+5.0f}")
+    peak = "-" if ride is None else f"{ride['peak_force_n'] / 1e3:5.1f}"
+    dm = rec["disk_margin"]
+    alpha = "-" if dm is None else f"{dm['alpha']:.2f}"
+    return (f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  {cut:>17}  {peak:>6}  "
+            f"{alpha:>5}  {_range_text(rec['ranges']['carbody_mass']):<44} "
+            f"{_range_text(rec['ranges']['suspension'])}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep, print a row per design and which levels stand +-20 %; exit status."""
+    from ..control._threads import blas_threads
+    from ..validation.load_robustness import load_robustness_sweep
+    from ..validation.semi_active_limits import passive_ride
+
+    vehicle = load_vehicle(args.vehicle)
+    v = speed_ms(args)
+    fs = positive_arg(args.fs_hz, "--fs-hz", "Hz")
+    duration = positive_arg(args.duration_s, "--duration-s", "s")
+    if not (math.isfinite(args.sf) and args.sf > 0):
+        raise InputError(f"--sf = {args.sf}: expected a positive number")
+    levels = _levels(args.levels)
+    schemes = _items(args.schemes, "--schemes", MECHATRONIC)
+    controllers = _items(args.controllers, "--controllers", ("hinf", "lqg"))
+    if args.json and not Path(args.json).resolve().parent.is_dir():
+        raise InputError(f"--json {args.json}: its folder does not exist")
+    config = _config(args, vehicle, levels, schemes, controllers)
+    done = _resumed(args.json, config)
+    t = np.arange(int(round((LEAD_IN_S + duration) * fs)) + 1) / fs
+    inputs = wheel_inputs(build_track(args, vehicle, t[-1]), v, t, vehicle.axle_x)
+    t0 = time.perf_counter()
+    print(f"{'scheme':<22}{'ctrl':<6}{'W_act':>8}  {'front/centre/band':>17}  {'peak':>6}  "
+          f"{'disk':>5}  {'stable car-body mass factors':<44} stable suspension factors")
+    print(f"{'':<36}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}")
+    shown = [0]
+
+    def keep(records: list[dict]) -> None:
+        for rec in records[shown[0]:]:
+            print(_row(rec), flush=True)
+        shown[0] = len(records)
+        if args.json:
+            write_json_atomic(args.json, {"command": "railride study load-robustness",
+                                          "config": config, "versions": package_versions(),
+                                          "records": records})
+
+    with blas_threads(1):
+        passive = passive_ride(vehicle, args.carbody, inputs, fs, LEAD_IN_S)
+        records = load_robustness_sweep(vehicle, schemes, controllers, levels, args.carbody,
+                                        inputs, fs, LEAD_IN_S, passive, args.sf,
+                                        args.speed_kmh, done, keep)
+    for level in levels:
+        at = [r for r in records if r["level_per_n"] == level]
+        ok = [r for r in at if _covers(r, REQUIRED_CHANGE)]
+        print(f"W_act {level:.2g} /N: {len(ok)} of {len(at)} H-infinity designs stable on "
+              f"their design model over +-{100 * REQUIRED_CHANGE:.0f} % car-body mass and "
+              "suspension")
+    print(f"{len(records) - len(done)} designs computed in {time.perf_counter() - t0:.0f} s"
+          + (f"; wrote {args.json}" if args.json else ""))
+    return 0
+
+
+def _covers(rec: dict, change: float) -> bool:
+    return all(r["lower"] <= 1 - change + 1e-9 and r["upper"] >= 1 + change - 1e-9
+               for r in rec["ranges"].values())

@@ -1,0 +1,321 @@
+"""How far a design's loop stays stable when the car's load and suspension change, measured
+on its design model, beside what the design does there.
+
+A car body's mass changes with its load: between an empty and a full car by about 20 %
+(the validation's robustness rows vary it by +-20 %, and the primary and secondary
+stiffness and damping by +-20 %). A controller that is stable only near the nominal car
+is of no use on a train. Whether it is can be decided on the design model alone, before
+any 3-D run: :func:`load_robustness` makes a scheme's design as the validation makes it
+(:func:`railride.validation.scheme_controller.design_scheme_controller`, at a given level
+of the H-infinity force weight W_act), and reports
+
+``ride``
+    the design on its design model over an evaluation record (another track record than
+    the design's): Wk and 8.5-9.5 Hz band RMS at front / centre / rear against the passive
+    car, and the largest device force. A semi-active scheme runs with its valve.
+``disk_margin``
+    the balanced multi-loop disk margin at the device commands (the nominal design model).
+``ranges``
+    for the car-body mass factor and for the suspension factor (every part of the car
+    body's mass, and every primary and secondary stiffness and damping, scaled as the
+    robustness rows scale them, :func:`railride.validation._fmbs_setup.vehicle_variant`):
+    the factors on a grid of :data:`STEP` from 1 outward up to :data:`REACH` over which the
+    sampled loop on the variant's design model keeps every pole inside the unit circle,
+    and the first grid factor each side that does not, with its fastest-growing pole. The
+    range is the unbroken stretch around 1; a loop that recovers further out is not counted.
+    A semi-active scheme's range is that of its linear demand loop (the clipping bypassed;
+    the valve itself cannot feed energy in, :mod:`railride.validation.stability_evidence`).
+
+The level of W_act sets how hard the H-infinity designs work: the seed's Table 2 is
+reproduced at :data:`railride.control.weights.TABLE2_LEVEL`; a higher level asks the
+devices for less force. ``railride study load-robustness`` runs the designs over levels and
+prints the trade-off.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..comfort.ride import RideMetrics
+from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
+from ..control.semi_active_design import designed_loop
+from ..control.stability import DiskMargin, LoopStability, disk_margin, loop_stability
+from ..errors import DesignError, InputError
+from ..ninedof.model import NineDofModel
+from ..schemes import stage_of
+from ..track import WheelInputs
+from ..vehicle import Vehicle
+from ._fmbs_setup import vehicle_variant
+from .scheme_controller import design_scheme_controller
+from .semi_active_limits import DIVERGED_ACC, RunFigures, run_figures
+
+STEP = 0.05
+"""Grid step of the load and suspension factors [-]."""
+REACH = 0.3
+"""Largest change of a factor checked, each side of 1 [-]."""
+PARAMETERS = ("carbody_mass", "suspension")
+"""The factors a range is found for (:func:`railride.validation._fmbs_setup.vehicle_variant`)."""
+
+
+@dataclass(frozen=True)
+class StableRange:
+    """Factors of one parameter over which a loop stays stable (module docstring).
+
+    Attributes
+    ----------
+    parameter : ``"carbody_mass"`` or ``"suspension"``
+    lower, upper : smallest and largest grid factor of the stable stretch around 1 [-]
+    unstable_below, unstable_above : the first grid factor outside it each side, ``None``
+        where the loop is stable up to :data:`REACH`
+    pole_below, pole_above : the fastest-growing pole there (``f_hz``, ``damping_ratio``,
+        ``growth_rate_per_s``, ``label``: the design-model state that dominates it)
+    """
+
+    parameter: str
+    lower: float
+    upper: float
+    unstable_below: float | None = None
+    unstable_above: float | None = None
+    pole_below: dict[str, Any] | None = None
+    pole_above: dict[str, Any] | None = None
+
+    def covers(self, change: float) -> bool:
+        """Whether the loop is stable for every grid factor within ``1 +- change``."""
+        return self.lower <= 1.0 - change + 1e-9 and self.upper >= 1.0 + change - 1e-9
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready record."""
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class LoadRobustness:
+    """One design on its design model: what it does and how far it stays stable.
+
+    Attributes
+    ----------
+    scheme, controller, sf, carbody : the design (scheme, ``"hinf"``/``"lqg"``, scaling
+        factor, design model's car body)
+    level_per_n : in-band level of W_act [1/N] (``None`` for LQG, which has no W_act)
+    ride : :class:`railride.validation.semi_active_limits.RunFigures` of the design on its
+        design model, or ``None`` if that run diverged
+    disk_margin : balanced disk margin on the nominal design model, ``None`` if that loop
+        is unstable
+    ranges : parameter -> :class:`StableRange`
+    design : the design's own record (gamma, order, ...)
+    """
+
+    scheme: str
+    controller: str
+    sf: float
+    carbody: str
+    level_per_n: float | None
+    ride: RunFigures | None
+    disk_margin: DiskMargin | None
+    ranges: dict[str, StableRange]
+    design: dict[str, Any] = dataclasses.field(default_factory=dict)
+
+    def covers(self, change: float) -> bool:
+        """Whether every parameter's range covers ``1 +- change``."""
+        return all(r.covers(change) for r in self.ranges.values())
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready record."""
+        return {"scheme": self.scheme, "controller": self.controller, "sf": self.sf,
+                "carbody": self.carbody, "level_per_n": self.level_per_n,
+                "ride": None if self.ride is None else self.ride.to_dict(),
+                "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
+                "ranges": {k: v.to_dict() for k, v in self.ranges.items()},
+                "design": dict(self.design)}
+
+
+def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices,
+                          carbody: str) -> LoopStability:
+    """Poles of ``ctrl``'s linear loop, as designed, on ``vehicle``'s design model
+    (car body ``carbody``), sampled at the controller's interval."""
+    plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
+    return loop_stability(plant.discretise(loop_ctrl.dt_s), loop_ctrl,
+                          f"design model ({carbody})", _coordinate_labeller(plant))
+
+
+def _coordinate_labeller(plant: ControlPlant):
+    """Names a pole by the 9-DOF coordinate with the largest share of its kinetic energy
+    (``Re(conj(v_i) (M v)_i)`` over the velocity part ``v`` of the eigenvector)."""
+    model = NineDofModel.from_parameters(plant.params, plant.stage)
+    names, labels = plant.system.state_names, model.coordinate_labels
+    n = model.M.shape[0]
+    first = names.index("d" + names[0])
+
+    def label(vec: np.ndarray) -> str:
+        v = vec[first:first + n]
+        energy = np.real(np.conj(v) * (model.M @ v))
+        return labels[int(np.argmax(energy))]
+
+    return label
+
+
+def _variant(vehicle: Vehicle, parameter: str, factor: float) -> Vehicle:
+    if parameter == "carbody_mass":
+        return vehicle_variant(vehicle, carbody_mass=factor)
+    if parameter == "suspension":
+        return vehicle_variant(vehicle, suspension=factor)
+    raise InputError(f"parameter {parameter!r}: expected one of {', '.join(PARAMETERS)}")
+
+
+def _fastest(st: LoopStability) -> dict[str, Any]:
+    p = max(st.unstable, key=lambda p: p.growth_rate_per_s)
+    return dataclasses.asdict(p)
+
+
+def stable_range(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices, carbody: str,
+                 parameter: str, step: float = STEP, reach: float = REACH) -> StableRange:
+    """The stretch of factors of ``parameter`` around 1 over which ``ctrl``'s loop on the
+    design model stays stable (module docstring).
+
+    Parameters
+    ----------
+    vehicle, stage, ctrl, carbody
+        The nominal vehicle, the controller's stage, the controller and the design
+        model's car body.
+    parameter
+        ``"carbody_mass"`` or ``"suspension"``.
+    step, reach
+        Grid step and largest change each side of 1 [-].
+
+    Returns
+    -------
+    StableRange
+        With ``lower = upper = 1`` and both sides unstable if the nominal loop is.
+    """
+    if not (0 < step <= reach < 1):
+        raise InputError(f"step {step!r}, reach {reach!r}: expected 0 < step <= reach < 1")
+    nominal = design_loop_stability(vehicle, stage, ctrl, carbody)
+    if not nominal.stable:
+        p = _fastest(nominal)
+        return StableRange(parameter, 1.0, 1.0, 1.0, 1.0, p, p)
+    n = int(round(reach / step))
+    found: dict[str, tuple[float, float | None, dict | None]] = {}
+    for side, sign in (("below", -1.0), ("above", 1.0)):
+        last, bad, pole = 1.0, None, None
+        for k in range(1, n + 1):
+            f = round(1.0 + sign * k * step, 10)
+            st = design_loop_stability(_variant(vehicle, parameter, f), stage, ctrl, carbody)
+            if not st.stable:
+                bad, pole = f, _fastest(st)
+                break
+            last = f
+        found[side] = (last, bad, pole)
+    return StableRange(parameter, found["below"][0], found["above"][0], found["below"][1],
+                       found["above"][1], found["below"][2], found["above"][2])
+
+
+def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n: float,
+                    carbody: str, inputs: WheelInputs, fs_hz: float, lead_in_s: float,
+                    passive: RideMetrics, sf: float = 1.0, speed_kmh: float = 120.0,
+                    step: float = STEP, reach: float = REACH,
+                    parameters: tuple[str, ...] = PARAMETERS) -> LoadRobustness:
+    """Make one design and measure it on its design model (module docstring).
+
+    Parameters
+    ----------
+    vehicle
+        The nominal vehicle.
+    scheme, controller, sf
+        Mechatronic scheme, ``"hinf"`` or ``"lqg"``, scaling factor.
+    speed_kmh
+        Design speed [km/h] (that of ``inputs``).
+    level_per_n
+        In-band level of the H-infinity force weight W_act [1/N] (not used by LQG).
+    carbody
+        Design and evaluation model's car body (``"fe"``, the validation's, or ``"beam"``).
+    inputs
+        Wheelset inputs of the evaluation record at ``fs_hz`` [Hz].
+    fs_hz, lead_in_s
+        Controller and sample rate [Hz]; start of the analysed record [s].
+    passive
+        Ride figures of the passive car on the same model and record
+        (:func:`railride.validation.semi_active_limits.passive_ride`).
+    step, reach, parameters
+        The range grid (:func:`stable_range`) and the parameters it is found for.
+
+    Raises
+    ------
+    InputError
+        Unknown scheme, controller or parameter, or a design that fails.
+    """
+    stage = stage_of(scheme)
+    ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
+                                    design_model=carbody, fs_hz=fs_hz,
+                                    design_speed_kmh=speed_kmh,
+                                    actuator_level_per_n=level_per_n).matrices
+    plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
+    ride = None
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            res = next(iter_closed_loop([ClosedLoopCase(plant, ctrl)], inputs.displacement,
+                                        inputs.velocity, fs_hz, lead_in_s))
+        acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
+        if np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC:
+            ride = run_figures(res, passive, plant.devices)
+    except DesignError:             # the sampled loop is unstable: not simulated
+        pass
+    ranges = {p: stable_range(vehicle, stage, ctrl, carbody, p, step, reach)
+              for p in parameters}
+    margin = None
+    if all(r.unstable_below != 1.0 for r in ranges.values()):
+        design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
+        margin = disk_margin(design_plant.discretise(loop_ctrl.dt_s), loop_ctrl,
+                             np.logspace(np.log10(0.05), np.log10(0.9 * 0.5 / loop_ctrl.dt_s), 200))
+    design = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order") if k in ctrl.info}
+    return LoadRobustness(scheme, controller, float(sf), carbody,
+                          float(level_per_n) if controller == "hinf" else None, ride, margin,
+                          ranges, design)
+
+
+def sweep_key(record: dict[str, Any]) -> tuple:
+    """What identifies a record of a sweep: scheme, controller and W_act level (none for
+    LQG)."""
+    return (record["scheme"], record["controller"], record["level_per_n"])
+
+
+def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: list[str],
+                          levels_per_n: list[float], carbody: str, inputs: WheelInputs,
+                          fs_hz: float, lead_in_s: float, passive: RideMetrics,
+                          sf: float = 1.0, speed_kmh: float = 120.0,
+                          done: list[dict[str, Any]] | None = None,
+                          on_record=None) -> list[dict[str, Any]]:
+    """:func:`load_robustness` over schemes, controllers and W_act levels (LQG once per
+    scheme: it has no W_act).
+
+    Parameters
+    ----------
+    done
+        Records of an earlier run of the same sweep; those found again are kept, not
+        recomputed.
+    on_record
+        Called with the list of records after each one (to store it, print it).
+
+    Returns
+    -------
+    list of dict
+        :meth:`LoadRobustness.to_dict` of each design, in the sweep's order.
+    """
+    known = {sweep_key(r): r for r in (done or [])}
+    out: list[dict[str, Any]] = []
+    for scheme in schemes:
+        for controller in controllers:
+            for level in (levels_per_n if controller == "hinf" else levels_per_n[:1]):
+                key = (scheme, controller, float(level) if controller == "hinf" else None)
+                rec = known.get(key)
+                if rec is None:
+                    rec = load_robustness(vehicle, scheme, controller, level, carbody,
+                                          inputs, fs_hz, lead_in_s, passive, sf,
+                                          speed_kmh).to_dict()
+                out.append(rec)
+                if on_record is not None:
+                    on_record(out)
+    return out

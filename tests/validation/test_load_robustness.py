@@ -1,0 +1,122 @@
+"""How far a design's loop stays stable when the car's load and suspension change.
+
+Module under test: railride.validation.load_robustness (and ``railride study
+load-robustness``).
+
+The findings it asserts, on the design models, H-infinity SF 1, 120 km/h:
+
+* the seed's beam model: the active-secondary design at the Table-2 force-weight level is
+  stable over +-20 % car-body mass and suspension (default run);
+* the FE-matched model, the validation's design model (slow): at the Table-2 level the
+  same scheme's design loses stability within +-10 % car-body mass, while at ten times the
+  level it stands +-20 % of both, and cuts the centre's Wk RMS by less.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from railride.cli import main
+from railride.control.weights import TABLE2_LEVEL
+from railride.track import Irregularity, wheel_inputs
+from railride.validation.load_robustness import (design_loop_stability, load_robustness,
+                                                 stable_range)
+from railride.validation.scheme_controller import design_scheme_controller
+from railride.validation.semi_active_limits import passive_ride
+from railride.vehicle import load_vehicle
+
+FS, LEAD_IN, DURATION, SPEED = 1000.0, 3.0, 15.0, 120 / 3.6
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+@pytest.fixture(scope="module")
+def inputs(vehicle):
+    t = np.arange(int((LEAD_IN + DURATION) * FS) + 1) / FS
+    irr = Irregularity.from_spectrum("fra5", length_m=SPEED * t[-1] + 40.0, seed_or_rng=2)
+    return wheel_inputs(irr, SPEED, t, vehicle.axle_x)
+
+
+def _record(vehicle, inputs, carbody, level):
+    passive = passive_ride(vehicle, carbody, inputs, FS, LEAD_IN)
+    return load_robustness(vehicle, "active-secondary", "hinf", level, carbody, inputs, FS,
+                           LEAD_IN, passive)
+
+
+def test_beam_design_stands_twenty_percent(vehicle, inputs):
+    rec = _record(vehicle, inputs, "beam", TABLE2_LEVEL)
+    mass, susp = rec.ranges["carbody_mass"], rec.ranges["suspension"]
+    assert mass.lower <= 0.8 and mass.upper >= 1.2, mass
+    assert susp.lower <= 0.8 and susp.upper >= 1.2, susp
+    assert rec.covers(0.2)
+    assert rec.ride is not None and rec.ride.change_wk["centre"] < -0.5
+    assert rec.disk_margin is not None and rec.disk_margin.alpha > 0.3
+    assert rec.level_per_n == TABLE2_LEVEL
+    json.dumps(rec.to_dict())
+
+
+def test_a_range_stops_where_the_loop_goes_unstable(vehicle):
+    ctrl = design_scheme_controller(vehicle, "active-secondary", "hinf", 1.0,
+                                    design_model="beam").matrices
+    # The same controller with its commands reversed: positive feedback of the car body's
+    # acceleration, unstable at the nominal vehicle already.
+    flipped = dataclasses.replace(ctrl, C=-ctrl.C, Dy=-ctrl.Dy)
+    assert not design_loop_stability(vehicle, "secondary", flipped, "beam").stable
+    r = stable_range(vehicle, "secondary", flipped, "beam", "carbody_mass")
+    assert (r.lower, r.upper, r.unstable_below, r.unstable_above) == (1.0, 1.0, 1.0, 1.0)
+    assert r.pole_below["growth_rate_per_s"] > 0 and not r.covers(0.05)
+    # A finer, shorter grid of the stable design.
+    r = stable_range(vehicle, "secondary", ctrl, "beam", "suspension", step=0.1, reach=0.2)
+    assert (r.lower, r.upper) == (0.8, 1.2) and r.unstable_below is None
+    with pytest.raises(Exception, match="step"):
+        stable_range(vehicle, "secondary", ctrl, "beam", "suspension", step=0.3, reach=0.2)
+
+
+@pytest.mark.slow
+def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
+    table2 = _record(vehicle, inputs, "fe", TABLE2_LEVEL)
+    mass = table2.ranges["carbody_mass"]
+    assert mass.lower > 0.9 or mass.upper < 1.1, mass
+    assert not table2.covers(0.2)
+    robust = _record(vehicle, inputs, "fe", 10 * TABLE2_LEVEL)
+    assert robust.covers(0.2), robust.ranges
+    assert table2.ride.change_wk["centre"] < robust.ride.change_wk["centre"] < 0
+    assert robust.ride.peak_force_n < table2.ride.peak_force_n
+
+
+def test_cli_writes_resumes_and_refuses_another_sweep(tmp_path, capsys):
+    out = tmp_path / "lr.json"
+    args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
+            "--controllers", "hinf", "--levels", "table2", "--duration-s", "12",
+            "--json", str(out)]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    assert "1 of 1 H-infinity designs stable" in text and "1 designs computed" in text
+    rec = json.loads(out.read_text())
+    assert rec["config"]["carbody"] == "beam" and len(rec["records"]) == 1
+    assert "numpy" in rec["versions"]
+    assert main(args) == 0                                   # resumed: nothing to do
+    assert "0 designs computed" in capsys.readouterr().out
+    assert main([("force" if a == "table2" else a) for a in args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "lr.json" in err and "another sweep" in err and "\n" not in err
+
+
+@pytest.mark.parametrize("extra,fragment", [
+    (["--levels", "strong"], "--levels"),
+    (["--schemes", "active-tertiary"], "--schemes"),
+    (["--controllers", "pid"], "--controllers"),
+    (["--sf", "-1"], "--sf"),
+    (["--json", "/nonexistent/dir/x.json"], "folder"),
+])
+def test_bad_options_are_one_line_exit_2(capsys, extra, fragment):
+    assert main(["study", "load-robustness"] + extra) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("railride: error:") and fragment in err and "\n" not in err
