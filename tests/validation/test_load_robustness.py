@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from railride.cli import main
-from railride.control.weights import TABLE2_LEVEL
+from railride.control.weights import FORCE_LEVEL, TABLE2_LEVEL
 from railride.track import Irregularity, wheel_inputs
 from railride.validation.load_robustness import (design_loop_stability, load_robustness,
                                                  stable_range)
@@ -91,7 +91,7 @@ def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
     assert robust.ride.peak_force_n < table2.ride.peak_force_n
 
 
-def test_cli_writes_resumes_and_refuses_another_sweep(tmp_path, capsys):
+def test_cli_writes_resumes_extends_and_refuses_another_setup(tmp_path, capsys):
     out = tmp_path / "lr.json"
     args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
             "--controllers", "hinf", "--levels", "table2", "--duration-s", "12",
@@ -104,9 +104,19 @@ def test_cli_writes_resumes_and_refuses_another_sweep(tmp_path, capsys):
     assert "numpy" in rec["versions"]
     assert main(args) == 0                                   # resumed: nothing to do
     assert "0 designs computed" in capsys.readouterr().out
-    assert main([("force" if a == "table2" else a) for a in args]) == 2
+    assert main([("force" if a == "table2" else a) for a in args]) == 0    # one more level
+    assert "1 designs computed" in capsys.readouterr().out
+    levels = [r["level_per_n"] for r in json.loads(out.read_text())["records"]]
+    assert sorted(levels) == sorted([TABLE2_LEVEL, FORCE_LEVEL])
+    assert main([("13" if a == "12" else a) for a in args]) == 2           # another record
     err = capsys.readouterr().err.strip()
-    assert "lr.json" in err and "another sweep" in err and "\n" not in err
+    assert "lr.json" in err and "duration_s" in err and "\n" not in err
+    stored = json.loads(out.read_text())
+    stored["records"][0].pop("ranges")
+    out.write_text(json.dumps(stored))
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert "lr.json" in err and "records" in err and "\n" not in err
 
 
 @pytest.mark.parametrize("extra,fragment", [

@@ -74,9 +74,13 @@ def _levels(text: str) -> list[float]:
                      "or positive numbers [1/N]")
 
 
-def _config(args, vehicle, levels, schemes, controllers) -> dict:
-    return {"vehicle": vehicle.name, "carbody": args.carbody, "levels_per_n": levels,
-            "schemes": schemes, "controllers": controllers, "sf": args.sf,
+def _config(args, vehicle) -> dict:
+    """What every record of one file shares (the designs' and evaluation's setup); the
+    schemes, controllers and levels may grow from run to run."""
+    from ..validation.engine import vehicle_id
+
+    return {"vehicle": vehicle.name, "vehicle_id": vehicle_id(vehicle),
+            "carbody": args.carbody, "sf": args.sf,
             "speed_kmh": args.speed_kmh, "fs_hz": args.fs_hz, "duration_s": args.duration_s,
             "lead_in_s": LEAD_IN_S, **track_metadata(args)}
 
@@ -89,10 +93,20 @@ def _resumed(path: str | None, config: dict) -> list[dict]:
     except (OSError, ValueError) as exc:
         raise InputError(f"--json {path}: cannot resume from it ({exc}); remove it or "
                          "choose another file") from None
-    if not isinstance(old, dict) or old.get("config") != json.loads(json.dumps(config)):
-        raise InputError(f"--json {path}: holds another sweep's records; remove it or "
-                         "choose another file")
-    return list(old.get("records", []))
+    stored = old.get("config") if isinstance(old, dict) else None
+    wanted = json.loads(json.dumps(config))
+    if not isinstance(stored, dict) or stored != wanted:
+        differ = sorted(k for k in set(wanted) | set(stored or {})
+                        if (stored or {}).get(k) != wanted.get(k))
+        raise InputError(f"--json {path}: holds records of another setup ({', '.join(differ)} "
+                         "differ); remove it or choose another file")
+    records = old.get("records", [])
+    keys = {"scheme", "controller", "level_per_n", "ranges", "ride", "disk_margin"}
+    if not (isinstance(records, list)
+            and all(isinstance(r, dict) and keys <= set(r) for r in records)):
+        raise InputError(f"--json {path}: its records are not those of this command; remove "
+                         "it or choose another file")
+    return records
 
 
 def _range_text(r: dict) -> str:
@@ -120,7 +134,7 @@ def _row(rec: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the sweep, print a row per design and which levels stand +-20 %; exit status."""
     from ..control._threads import blas_threads
-    from ..validation.load_robustness import load_robustness_sweep
+    from ..validation.load_robustness import load_robustness_sweep, sweep_key
     from ..validation.semi_active_limits import passive_ride
 
     vehicle = load_vehicle(args.vehicle)
@@ -134,7 +148,7 @@ def run(args: argparse.Namespace) -> int:
     controllers = _items(args.controllers, "--controllers", ("hinf", "lqg"))
     if args.json and not Path(args.json).resolve().parent.is_dir():
         raise InputError(f"--json {args.json}: its folder does not exist")
-    config = _config(args, vehicle, levels, schemes, controllers)
+    config = _config(args, vehicle)
     done = _resumed(args.json, config)
     t = np.arange(int(round((LEAD_IN_S + duration) * fs)) + 1) / fs
     inputs = wheel_inputs(build_track(args, vehicle, t[-1]), v, t, vehicle.axle_x)
@@ -148,10 +162,12 @@ def run(args: argparse.Namespace) -> int:
         for rec in records[shown[0]:]:
             print(_row(rec), flush=True)
         shown[0] = len(records)
-        if args.json:
-            write_json_atomic(args.json, {"command": "railride study load-robustness",
-                                          "config": config, "versions": package_versions(),
-                                          "records": records})
+        if args.json:       # the earlier records this run does not ask for are kept too
+            asked = {sweep_key(r) for r in records}
+            write_json_atomic(args.json, {
+                "command": "railride study load-robustness", "config": config,
+                "versions": package_versions(),
+                "records": records + [r for r in done if sweep_key(r) not in asked]})
 
     with blas_threads(1):
         passive = passive_ride(vehicle, args.carbody, inputs, fs, LEAD_IN_S)
@@ -164,7 +180,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"W_act {level:.2g} /N: {len(ok)} of {len(at)} H-infinity designs stable on "
               f"their design model over +-{100 * REQUIRED_CHANGE:.0f} % car-body mass and "
               "suspension")
-    print(f"{len(records) - len(done)} designs computed in {time.perf_counter() - t0:.0f} s"
+    computed = len({sweep_key(r) for r in records} - {sweep_key(r) for r in done})
+    print(f"{computed} designs computed in {time.perf_counter() - t0:.0f} s"
           + (f"; wrote {args.json}" if args.json else ""))
     return 0
 
