@@ -22,6 +22,7 @@ import pytest
 
 from railride.cli import main
 from railride.control.weights import FORCE_LEVEL, TABLE2_LEVEL
+from railride.errors import InputError
 from railride.track import Irregularity, wheel_inputs
 from railride.validation.load_robustness import (design_loop_stability, load_robustness,
                                                  stable_range)
@@ -58,7 +59,7 @@ def test_beam_design_stands_twenty_percent(vehicle, inputs):
     assert rec.covers(0.2)
     assert rec.ride is not None and rec.ride.change_wk["centre"] < -0.5
     assert rec.disk_margin is not None and rec.disk_margin.alpha > 0.3
-    assert rec.level_per_n == TABLE2_LEVEL
+    assert rec.ride_failure is None
     json.dumps(rec.to_dict())
 
 
@@ -71,12 +72,57 @@ def test_a_range_stops_where_the_loop_goes_unstable(vehicle):
     assert not design_loop_stability(vehicle, "secondary", flipped, "beam").stable
     r = stable_range(vehicle, "secondary", flipped, "beam", "carbody_mass")
     assert (r.lower, r.upper, r.unstable_below, r.unstable_above) == (1.0, 1.0, 1.0, 1.0)
-    assert r.pole_below["growth_rate_per_s"] > 0 and not r.covers(0.05)
+    assert r.pole_below["growth_rate_per_s"] > 0
+    assert not r.nominal_stable and not r.covers(0.0) and not r.covers(0.05)
     # A finer, shorter grid of the stable design.
     r = stable_range(vehicle, "secondary", ctrl, "beam", "suspension", step=0.1, reach=0.2)
     assert (r.lower, r.upper) == (0.8, 1.2) and r.unstable_below is None
-    with pytest.raises(Exception, match="step"):
+    with pytest.raises(InputError, match="step"):
         stable_range(vehicle, "secondary", ctrl, "beam", "suspension", step=0.3, reach=0.2)
+
+
+def test_a_range_is_the_unbroken_stretch_around_one(vehicle, monkeypatch):
+    """Stable at 0.95 and 0.90, unstable at 0.85, stable again at 0.80: the range ends at
+    0.90 and names 0.85; above 1 it ends at the first unstable factor, 1.10."""
+    import railride.validation.load_robustness as lr
+
+    ctrl = design_scheme_controller(vehicle, "active-secondary", "hinf", 1.0,
+                                    design_model="beam").matrices
+    real = lr.design_loop_stability
+    unstable = real(vehicle, "secondary", dataclasses.replace(ctrl, C=-ctrl.C, Dy=-ctrl.Dy),
+                    "beam")
+    stable = real(vehicle, "secondary", ctrl, "beam")
+    masses = []
+
+    def fake(v, stage, c, carbody):
+        m = v.carbody.payload.mass / vehicle.carbody.payload.mass
+        masses.append(round(m, 6))
+        return unstable if round(m, 6) in (0.85, 1.1) else stable
+
+    monkeypatch.setattr(lr, "design_loop_stability", fake)
+    r = lr.stable_range(vehicle, "secondary", ctrl, "beam", "carbody_mass")
+    assert (r.lower, r.upper, r.unstable_below, r.unstable_above) == (0.9, 1.05, 0.85, 1.1)
+    assert 0.8 not in masses and 1.15 not in masses          # no search past a loss
+    assert r.covers(0.05) and not r.covers(0.1)
+
+
+def test_poles_are_named_by_their_kinetic_energy(vehicle):
+    """The open-loop beam plant's 1 Hz pair is the car body's bounce or pitch, its
+    bogie pairs near 7 Hz the bogies'."""
+    import numpy as np
+
+    from railride.control import ControlPlant
+    from railride.validation.load_robustness import _coordinate_labeller
+
+    plant = ControlPlant.from_vehicle(vehicle, "active-secondary", carbody="beam")
+    label = _coordinate_labeller(plant)
+    lam, vec = np.linalg.eig(plant.system.A)
+    names = {}
+    for j in np.flatnonzero(lam.imag > 0):
+        names[round(abs(lam[j]) / (2 * np.pi), 2)] = label(vec[:, j])
+    low = [n for f, n in names.items() if f < 1.5]
+    assert sorted(low) == ["car-body bounce", "car-body pitch"]
+    assert all(n.startswith("bogie") for f, n in names.items() if 6.5 < f < 7.5)
 
 
 @pytest.mark.slow
@@ -87,6 +133,7 @@ def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
     assert not table2.covers(0.2)
     robust = _record(vehicle, inputs, "fe", 10 * TABLE2_LEVEL)
     assert robust.covers(0.2), robust.ranges
+    assert table2.ride is not None and robust.ride is not None
     assert table2.ride.change_wk["centre"] < robust.ride.change_wk["centre"] < 0
     assert robust.ride.peak_force_n < table2.ride.peak_force_n
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from pathlib import Path
 
@@ -34,7 +35,8 @@ def add_parser(ssub: argparse._SubParsersAction) -> None:
         description="Design each scheme as the validation does, at each level of the "
                     "H-infinity force weight W_act (LQG once), and measure on the design "
                     "model: the Wk RMS change against the passive car on an evaluation "
-                    "record (seed 2: not the designs' own record), the peak device force, "
+                    "record (default seed 2: the designs' own record is FRA 5 seed 1, so "
+                    "--seed 1 evaluates them on it), the peak device force, "
                     "the disk margin, and the car-body mass and suspension factors (5 %% "
                     "grid, up to +-30 %%) over which the loop stays stable. With --json, an "
                     "interrupted run resumes from the file.")
@@ -79,8 +81,12 @@ def _config(args, vehicle) -> dict:
     schemes, controllers and levels may grow from run to run."""
     from ..validation.engine import vehicle_id
 
+    from ..validation import load_robustness as lr
+
     return {"vehicle": vehicle.name, "vehicle_id": vehicle_id(vehicle),
-            "carbody": args.carbody, "sf": args.sf,
+            "carbody": args.carbody, "sf": args.sf, "grid_step": lr.STEP,
+            "grid_reach": lr.REACH, "semi_active_design": "about-passive",
+            "design_track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
             "speed_kmh": args.speed_kmh, "fs_hz": args.fs_hz, "duration_s": args.duration_s,
             "lead_in_s": LEAD_IN_S, **track_metadata(args)}
 
@@ -101,15 +107,26 @@ def _resumed(path: str | None, config: dict) -> list[dict]:
         raise InputError(f"--json {path}: holds records of another setup ({', '.join(differ)} "
                          "differ); remove it or choose another file")
     records = old.get("records", [])
-    keys = {"scheme", "controller", "level_per_n", "ranges", "ride", "disk_margin"}
-    if not (isinstance(records, list)
-            and all(isinstance(r, dict) and keys <= set(r) for r in records)):
+    try:                                # each record must read as this command wrote it
+        if not isinstance(records, list):
+            raise TypeError("records is not a list")
+        for r in records:
+            _row(r), _covers(r, REQUIRED_CHANGE), hash(_key(r))
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError):
         raise InputError(f"--json {path}: its records are not those of this command; remove "
-                         "it or choose another file")
+                         "it or choose another file") from None
     return records
 
 
+def _key(rec: dict) -> tuple:
+    from ..validation.load_robustness import sweep_key
+
+    return sweep_key(rec)
+
+
 def _range_text(r: dict) -> str:
+    if r["unstable_below"] == 1.0:
+        return f"unstable at 1 ({r['pole_below']['f_hz']:.1f} Hz {r['pole_below']['label']})"
     text = f"{r['lower']:.2f}-{r['upper']:.2f}"
     worst = [p for p in (r["pole_below"], r["pole_above"]) if p]
     if worst:
@@ -119,14 +136,17 @@ def _range_text(r: dict) -> str:
 
 def _row(rec: dict) -> str:
     level = "-" if rec["level_per_n"] is None else f"{rec['level_per_n']:.2g}"
+    head = f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  "
+    if rec.get("error"):
+        return head + f"design failed: {rec['error']}"
     ride = rec["ride"]
-    cut = ("diverged" if ride is None else
+    cut = (f"not run: {rec.get('ride_failure') or 'no figures'}" if ride is None else
            f"{100 * ride['change_wk']['front']:+5.0f}/{100 * ride['change_wk']['centre']:+5.0f}"
            f"/{100 * ride['change_band']['centre']:+5.0f}")
     peak = "-" if ride is None else f"{ride['peak_force_n'] / 1e3:5.1f}"
     dm = rec["disk_margin"]
     alpha = "-" if dm is None else f"{dm['alpha']:.2f}"
-    return (f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  {cut:>17}  {peak:>6}  "
+    return (head + f"{cut:>17}  {peak:>6}  "
             f"{alpha:>5}  {_range_text(rec['ranges']['carbody_mass']):<44} "
             f"{_range_text(rec['ranges']['suspension'])}")
 
@@ -146,8 +166,12 @@ def run(args: argparse.Namespace) -> int:
     levels = _levels(args.levels)
     schemes = _items(args.schemes, "--schemes", MECHATRONIC)
     controllers = _items(args.controllers, "--controllers", ("hinf", "lqg"))
-    if args.json and not Path(args.json).resolve().parent.is_dir():
-        raise InputError(f"--json {args.json}: its folder does not exist")
+    if args.json:
+        folder = Path(args.json).resolve().parent
+        if not folder.is_dir():
+            raise InputError(f"--json {args.json}: its folder does not exist")
+        if not os.access(folder, os.W_OK):
+            raise InputError(f"--json {args.json}: its folder is not writable")
     config = _config(args, vehicle)
     done = _resumed(args.json, config)
     t = np.arange(int(round((LEAD_IN_S + duration) * fs)) + 1) / fs
@@ -166,7 +190,7 @@ def run(args: argparse.Namespace) -> int:
             asked = {sweep_key(r) for r in records}
             write_json_atomic(args.json, {
                 "command": "railride study load-robustness", "config": config,
-                "versions": package_versions(),
+                "versions": package_versions(),   # this run's; each record keeps its own
                 "records": records + [r for r in done if sweep_key(r) not in asked]})
 
     with blas_threads(1):
@@ -174,12 +198,15 @@ def run(args: argparse.Namespace) -> int:
         records = load_robustness_sweep(vehicle, schemes, controllers, levels, args.carbody,
                                         inputs, fs, LEAD_IN_S, passive, args.sf,
                                         args.speed_kmh, done, keep)
-    for level in levels:
-        at = [r for r in records if r["level_per_n"] == level]
+    groups = [(f"W_act {level:.2g} /N: ", "H-infinity",
+               [r for r in records if r["controller"] == "hinf" and r["level_per_n"] == level])
+              for level in dict.fromkeys(levels) if "hinf" in controllers]
+    groups += [("", "LQG", [r for r in records if r["controller"] == "lqg"])] \
+        if "lqg" in controllers else []
+    for head, name, at in groups:
         ok = [r for r in at if _covers(r, REQUIRED_CHANGE)]
-        print(f"W_act {level:.2g} /N: {len(ok)} of {len(at)} H-infinity designs stable on "
-              f"their design model over +-{100 * REQUIRED_CHANGE:.0f} % car-body mass and "
-              "suspension")
+        print(f"{head}{len(ok)} of {len(at)} {name} designs stable on their design model "
+              f"over +-{100 * REQUIRED_CHANGE:.0f} % car-body mass and suspension")
     computed = len({sweep_key(r) for r in records} - {sweep_key(r) for r in done})
     print(f"{computed} designs computed in {time.perf_counter() - t0:.0f} s"
           + (f"; wrote {args.json}" if args.json else ""))
@@ -187,5 +214,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _covers(rec: dict, change: float) -> bool:
-    return all(r["lower"] <= 1 - change + 1e-9 and r["upper"] >= 1 + change - 1e-9
-               for r in rec["ranges"].values())
+    """:meth:`railride.validation.load_robustness.LoadRobustness.covers` of a record."""
+    return bool(rec["ranges"]) and all(
+        r["unstable_below"] != 1.0 and r["lower"] <= 1 - change + 1e-9
+        and r["upper"] >= 1 + change - 1e-9 for r in rec["ranges"].values())

@@ -280,17 +280,21 @@ def for_scheme(ctrl: ControllerMatrices, vehicle: Vehicle, scheme: str) -> Contr
 
 def vehicle_variant(vehicle: Vehicle, carbody_mass: float = 1.0,
                     suspension: float = 1.0) -> Vehicle:
-    """The vehicle with every part of the car body's mass (shell density, distributed
-    masses, equipment, payload; hence its inertias) scaled by ``carbody_mass`` and every
-    primary/secondary stiffness and damping coefficient scaled by ``suspension``."""
+    """The vehicle with every part of the car body's mass (shell density, or each section's
+    of a user mesh, distributed masses, equipment, payload; hence its inertias) scaled by
+    ``carbody_mass`` and every stiffness and damping coefficient of the primary and
+    secondary suspension tables scaled by ``suspension`` (not the residual damping of a
+    mechatronic stage, in the ``[mechatronic]`` table)."""
     cb = vehicle.carbody
     f = carbody_mass
 
     def heavier(items: tuple) -> tuple:
         return tuple(dataclasses.replace(it, mass=it.mass * f) for it in items)
 
+    mesh = cb.mesh if cb.mesh is None else dataclasses.replace(cb.mesh, sections=tuple(
+        dataclasses.replace(sec, density=sec.density * f) for sec in cb.mesh.sections))
     cb = dataclasses.replace(
-        cb, shell=dataclasses.replace(cb.shell, density=cb.shell.density * f),
+        cb, shell=dataclasses.replace(cb.shell, density=cb.shell.density * f), mesh=mesh,
         distributed=heavier(cb.distributed), equipment=heavier(cb.equipment),
         payload=dataclasses.replace(cb.payload, mass=cb.payload.mass * f),
         **{k: getattr(cb, k) * f for k in ("mass", "inertia_xx", "inertia_yy", "inertia_zz")

@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -69,6 +69,8 @@ class StableRange:
     ----------
     parameter : ``"carbody_mass"`` or ``"suspension"``
     lower, upper : smallest and largest grid factor of the stable stretch around 1 [-]
+        (both 1 with ``unstable_below = unstable_above = 1`` where the nominal loop itself
+        is unstable: then :attr:`nominal_stable` is false and the range is empty)
     unstable_below, unstable_above : the first grid factor outside it each side, ``None``
         where the loop is stable up to :data:`REACH`
     pole_below, pole_above : the fastest-growing pole there (``f_hz``, ``damping_ratio``,
@@ -83,9 +85,15 @@ class StableRange:
     pole_below: dict[str, Any] | None = None
     pole_above: dict[str, Any] | None = None
 
+    @property
+    def nominal_stable(self) -> bool:
+        """Whether the loop is stable at factor 1."""
+        return self.unstable_below != 1.0
+
     def covers(self, change: float) -> bool:
         """Whether the loop is stable for every grid factor within ``1 +- change``."""
-        return self.lower <= 1.0 - change + 1e-9 and self.upper >= 1.0 + change - 1e-9
+        return (self.nominal_stable and self.lower <= 1.0 - change + 1e-9
+                and self.upper >= 1.0 + change - 1e-9)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready record."""
@@ -102,11 +110,14 @@ class LoadRobustness:
         factor, design model's car body)
     level_per_n : in-band level of W_act [1/N] (``None`` for LQG, which has no W_act)
     ride : :class:`railride.validation.semi_active_limits.RunFigures` of the design on its
-        design model, or ``None`` if that run diverged
+        design model, or ``None`` (why in ``ride_failure``)
     disk_margin : balanced disk margin on the nominal design model, ``None`` if that loop
         is unstable
     ranges : parameter -> :class:`StableRange`
-    design : the design's own record (gamma, order, ...)
+    design : the design's own record (gamma, order, nominal damper [N s/m], ...)
+    ride_failure : ``None``, ``"unstable"`` (the sampled loop has a pole outside the unit
+        circle: not simulated) or ``"diverged"`` (the record is not finite or exceeds
+        :data:`railride.validation.semi_active_limits.DIVERGED_ACC`)
     """
 
     scheme: str
@@ -118,10 +129,11 @@ class LoadRobustness:
     disk_margin: DiskMargin | None
     ranges: dict[str, StableRange]
     design: dict[str, Any] = dataclasses.field(default_factory=dict)
+    ride_failure: str | None = None
 
     def covers(self, change: float) -> bool:
         """Whether every parameter's range covers ``1 +- change``."""
-        return all(r.covers(change) for r in self.ranges.values())
+        return bool(self.ranges) and all(r.covers(change) for r in self.ranges.values())
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready record."""
@@ -130,13 +142,26 @@ class LoadRobustness:
                 "ride": None if self.ride is None else self.ride.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
                 "ranges": {k: v.to_dict() for k, v in self.ranges.items()},
-                "design": dict(self.design)}
+                "design": dict(self.design), "ride_failure": self.ride_failure}
 
 
 def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices,
                           carbody: str) -> LoopStability:
-    """Poles of ``ctrl``'s linear loop, as designed, on ``vehicle``'s design model
-    (car body ``carbody``), sampled at the controller's interval."""
+    """Poles of ``ctrl``'s linear loop, as designed, on ``vehicle``'s design model.
+
+    Parameters
+    ----------
+    vehicle
+        The vehicle whose design model closes the loop (nominal or a variant).
+    stage
+        ``"secondary"`` or ``"primary"``.
+    ctrl
+        The controller (a design about a nominal damper is closed with that damper in the
+        plant, :func:`railride.control.semi_active_design.designed_loop`; a semi-active
+        law's clipping is bypassed).
+    carbody
+        Car body of the design model, ``"fe"`` or ``"beam"``.
+    """
     plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
     return loop_stability(plant.discretise(loop_ctrl.dt_s), loop_ctrl,
                           f"design model ({carbody})", _coordinate_labeller(plant))
@@ -172,7 +197,8 @@ def _fastest(st: LoopStability) -> dict[str, Any]:
 
 
 def stable_range(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices, carbody: str,
-                 parameter: str, step: float = STEP, reach: float = REACH) -> StableRange:
+                 parameter: str, step: float = STEP, reach: float = REACH,
+                 nominal: LoopStability | None = None) -> StableRange:
     """The stretch of factors of ``parameter`` around 1 over which ``ctrl``'s loop on the
     design model stays stable (module docstring).
 
@@ -185,6 +211,8 @@ def stable_range(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices, carbody
         ``"carbody_mass"`` or ``"suspension"``.
     step, reach
         Grid step and largest change each side of 1 [-].
+    nominal
+        :func:`design_loop_stability` of the nominal vehicle, if already known.
 
     Returns
     -------
@@ -193,7 +221,8 @@ def stable_range(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices, carbody
     """
     if not (0 < step <= reach < 1):
         raise InputError(f"step {step!r}, reach {reach!r}: expected 0 < step <= reach < 1")
-    nominal = design_loop_stability(vehicle, stage, ctrl, carbody)
+    if nominal is None:
+        nominal = design_loop_stability(vehicle, stage, ctrl, carbody)
     if not nominal.stable:
         p = _fastest(nominal)
         return StableRange(parameter, 1.0, 1.0, 1.0, 1.0, p, p)
@@ -246,6 +275,9 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     ------
     InputError
         Unknown scheme, controller or parameter, or a design that fails.
+    DesignError
+        A design refused by its synthesis checks
+        (:class:`railride.control.controller.DesignError`).
     """
     stage = stage_of(scheme)
     ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
@@ -253,7 +285,7 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                                     design_speed_kmh=speed_kmh,
                                     actuator_level_per_n=level_per_n).matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
-    ride = None
+    ride, ride_failure = None, None
     try:
         with np.errstate(over="ignore", invalid="ignore"):
             res = next(iter_closed_loop([ClosedLoopCase(plant, ctrl)], inputs.displacement,
@@ -261,20 +293,24 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
         acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
         if np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC:
             ride = run_figures(res, passive, plant.devices)
+        else:
+            ride_failure = "diverged"
     except DesignError:             # the sampled loop is unstable: not simulated
-        pass
-    ranges = {p: stable_range(vehicle, stage, ctrl, carbody, p, step, reach)
+        ride_failure = "unstable"
+    nominal = design_loop_stability(vehicle, stage, ctrl, carbody)
+    ranges = {p: stable_range(vehicle, stage, ctrl, carbody, p, step, reach, nominal)
               for p in parameters}
     margin = None
-    if all(r.unstable_below != 1.0 for r in ranges.values()):
+    if nominal.stable:
         design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
+        nyquist_hz = 0.5 / loop_ctrl.dt_s
         margin = disk_margin(design_plant.discretise(loop_ctrl.dt_s), loop_ctrl,
-                             np.logspace(np.log10(0.05), np.log10(0.9 * 0.5 / loop_ctrl.dt_s), 200))
-    design = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order") if k in ctrl.info}
+                             np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200))
+    design = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
+                                        "nominal_damping_ns_per_m") if k in ctrl.info}
     return LoadRobustness(scheme, controller, float(sf), carbody,
                           float(level_per_n) if controller == "hinf" else None, ride, margin,
-                          ranges, design)
-
+                          ranges, design, ride_failure)
 
 def sweep_key(record: dict[str, Any]) -> tuple:
     """What identifies a record of a sweep: scheme, controller and W_act level (none for
@@ -287,12 +323,19 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
                           fs_hz: float, lead_in_s: float, passive: RideMetrics,
                           sf: float = 1.0, speed_kmh: float = 120.0,
                           done: list[dict[str, Any]] | None = None,
-                          on_record=None) -> list[dict[str, Any]]:
+                          on_record: Callable[[list[dict[str, Any]]], None] | None = None
+                          ) -> list[dict[str, Any]]:
     """:func:`load_robustness` over schemes, controllers and W_act levels (LQG once per
     scheme: it has no W_act).
 
     Parameters
     ----------
+    vehicle, carbody, inputs, fs_hz, lead_in_s, passive, sf, speed_kmh
+        As :func:`load_robustness`.
+    schemes, controllers
+        Mechatronic schemes; ``"hinf"`` and/or ``"lqg"`` (repeats are dropped).
+    levels_per_n
+        W_act levels [1/N] of the H-infinity designs (repeats are dropped).
     done
         Records of an earlier run of the same sweep; those found again are kept, not
         recomputed.
@@ -302,19 +345,31 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
     Returns
     -------
     list of dict
-        :meth:`LoadRobustness.to_dict` of each design, in the sweep's order.
+        :meth:`LoadRobustness.to_dict` of each design, in the sweep's order, with the
+        package versions that computed it (``versions``); a design that fails is a record
+        with its one-line reason in ``error`` and no figures.
     """
+    from ..errors import RailrideError
+    from ..results import package_versions
+
     known = {sweep_key(r): r for r in (done or [])}
     out: list[dict[str, Any]] = []
-    for scheme in schemes:
-        for controller in controllers:
-            for level in (levels_per_n if controller == "hinf" else levels_per_n[:1]):
-                key = (scheme, controller, float(level) if controller == "hinf" else None)
+    levels = list(dict.fromkeys(float(x) for x in levels_per_n))
+    for scheme in dict.fromkeys(schemes):
+        for controller in dict.fromkeys(controllers):
+            for level in (levels if controller == "hinf" else levels[:1]):
+                key = (scheme, controller, level if controller == "hinf" else None)
                 rec = known.get(key)
                 if rec is None:
-                    rec = load_robustness(vehicle, scheme, controller, level, carbody,
-                                          inputs, fs_hz, lead_in_s, passive, sf,
-                                          speed_kmh).to_dict()
+                    try:
+                        rec = load_robustness(vehicle, scheme, controller, level, carbody,
+                                              inputs, fs_hz, lead_in_s, passive, sf,
+                                              speed_kmh).to_dict()
+                    except RailrideError as exc:
+                        rec = {"scheme": key[0], "controller": key[1], "level_per_n": key[2],
+                               "error": str(exc).splitlines()[0], "ride": None,
+                               "disk_margin": None, "ranges": {}}
+                    rec["versions"] = package_versions()
                 out.append(rec)
                 if on_record is not None:
                     on_record(out)
