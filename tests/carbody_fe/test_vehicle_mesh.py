@@ -73,3 +73,18 @@ def test_missing_mesh_file_and_missing_set(tmp_path):
     path.write_text(re.sub(r'set = "roof"', 'set = "ceiling"', text))
     with pytest.raises(InputError, match=r"ceiling"):
         build_carbody(load_vehicle(path))
+
+
+def test_a_heavier_variant_of_a_mesh_car_is_heavier_in_every_part(tmp_path):
+    """The robustness rows' car-body mass factor also scales a user mesh's sections (their
+    density, not the shell table's, gives that car body's structural mass)."""
+    from railride.validation import vehicle_variant
+
+    v, _, deck = _deck(tmp_path)
+    user = load_vehicle(_vehicle_file(tmp_path, v, deck))
+    heavy = vehicle_variant(user, carbody_mass=1.2)
+    for a, b in zip(user.carbody.mesh.sections, heavy.carbody.mesh.sections):
+        assert b.density == pytest.approx(1.2 * a.density)
+    m0 = build_carbody(user).mass_properties.mass
+    m1 = build_carbody(heavy).mass_properties.mass
+    assert m1 == pytest.approx(1.2 * m0, rel=1e-9)
