@@ -69,6 +69,7 @@ def test_record_is_json_ready(primary):
     data = json.loads(json.dumps(primary.to_dict(), allow_nan=False))
     assert data["scheme"] == "semi-active-primary" and set(data["runs"]) == set(RUNS)
     assert data["design"]["nominal_damping_ns_per_m"] == pytest.approx(29e3)
+    assert data["design"]["actuator_level_per_n"] == pytest.approx(1.6e-5)
     # the linear run's force includes the nominal damper's: larger than the correction's
     assert data["runs"]["linear"]["peak_force_n"] > 0
 
@@ -85,7 +86,8 @@ def test_tool_refuses_bad_input_in_one_line(capsys):
     assert "hinf, lqg" in capsys.readouterr().err
     for bad, word in ((["--sf", "1,x"], "--sf"), (["--seed", "-1"], "--seed"),
                       (["--duration-s", "0.001"], "--duration-s"),
-                      (["--json", "/nonexistent-folder/x.json"], "--json")):
+                      (["--json", "/nonexistent-folder/x.json"], "--json"),
+                      (["--actuator-weight", "strong"], "--actuator-weight")):
         assert tool.main(bad) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and word in err[0], bad

@@ -47,6 +47,7 @@ import numpy as np
 from ..comfort.ride import RideMetrics, ride_metrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop, nominal_damper_of
+from ..control.weights import TABLE2_LEVEL
 from ..errors import DesignError, InputError
 from ..ninedof.run import simulate_passive
 from ..results import SimulationResult
@@ -220,7 +221,8 @@ def passive_ride(vehicle: Vehicle, carbody: str, inputs: WheelInputs, fs_hz: flo
 
 def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule: str,
                 carbody: str, inputs: WheelInputs, fs_hz: float, lead_in_s: float,
-                passive: RideMetrics | None = None) -> DeviceCost:
+                passive: RideMetrics | None = None,
+                actuator_level_per_n: float = TABLE2_LEVEL) -> DeviceCost:
     """Run one semi-active design on its 9-DOF design model five ways (module docstring).
 
     Parameters
@@ -243,6 +245,9 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     passive
         :func:`passive_ride` of the same vehicle, car body and record, if already known
         (a sweep computes it once); computed otherwise.
+    actuator_level_per_n
+        In-band level of the H-infinity force weight W_act [1/N] (default the Table-2
+        level; LQG designs do not use it).
 
     Returns
     -------
@@ -260,7 +265,8 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     stage_of(scheme)
     ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
                                     design_model=carbody, fs_hz=fs_hz,
-                                    semi_active_design=rule).matrices
+                                    semi_active_design=rule,
+                                    actuator_level_per_n=actuator_level_per_n).matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     if passive is None:
         passive = passive_ride(vehicle, carbody, inputs, fs_hz, lead_in_s)
@@ -290,5 +296,7 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         else:
             runs[name] = run_figures(res, passive, plant.devices)
     design = {k: ctrl.info[k] for k in _DESIGN_KEYS if k in ctrl.info}
+    if controller == "hinf":
+        design["actuator_level_per_n"] = float(actuator_level_per_n)
     return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
                       dict(passive.rms_wk), dict(passive.rms_band), failures, design)
