@@ -177,3 +177,22 @@ def test_bad_options_are_one_line_exit_2(capsys, extra, fragment):
     assert main(["study", "load-robustness"] + extra) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("railride: error:") and fragment in err and "\n" not in err
+
+
+def test_a_controller_is_counted_unstable_by_its_own_poles(vehicle):
+    import numpy as np
+
+    from railride.validation.load_robustness import controller_poles
+
+    ctrl = design_scheme_controller(vehicle, "active-secondary", "hinf", 1.0,
+                                    design_model="beam").matrices
+    n, growth = controller_poles(ctrl)
+    assert n == 0 and growth < 0
+    # one state pushed just outside the unit circle: z = 1.01 at 1 kHz grows at ~10 1/s
+    a = ctrl.A.copy()
+    a[0, :], a[:, 0] = 0.0, 0.0
+    a[0, 0] = 1.01
+    bu = ctrl.Bu.copy()
+    bu[0, :] = 0.0
+    n, growth = controller_poles(dataclasses.replace(ctrl, A=a, Bu=bu))
+    assert n == 1 and growth == pytest.approx(np.log(1.01) / ctrl.dt_s)

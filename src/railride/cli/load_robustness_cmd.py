@@ -146,8 +146,10 @@ def _row(rec: dict) -> str:
     peak = "-" if ride is None else f"{ride['peak_force_n'] / 1e3:5.1f}"
     dm = rec["disk_margin"]
     alpha = "-" if dm is None else f"{dm['alpha']:.2f}"
+    n = rec.get("controller_unstable_poles")
+    own = "-" if n is None else ("stable" if n == 0 else f"{n} unst.")
     return (head + f"{cut:>17}  {peak:>6}  "
-            f"{alpha:>5}  {_range_text(rec['ranges']['carbody_mass']):<44} "
+            f"{alpha:>5}  {own:>8}  {_range_text(rec['ranges']['carbody_mass']):<44} "
             f"{_range_text(rec['ranges']['suspension'])}")
 
 
@@ -178,8 +180,10 @@ def run(args: argparse.Namespace) -> int:
     inputs = wheel_inputs(build_track(args, vehicle, t[-1]), v, t, vehicle.axle_x)
     t0 = time.perf_counter()
     print(f"{'scheme':<22}{'ctrl':<6}{'W_act':>8}  {'front/centre/band':>17}  {'peak':>6}  "
-          f"{'disk':>5}  {'stable car-body mass factors':<44} stable suspension factors")
-    print(f"{'':<36}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}")
+          f"{'disk':>5}  {'its own':>8}  {'stable car-body mass factors':<44} "
+          "stable suspension factors")
+    print(f"{'':<36}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}  "
+          f"{'poles':>8}")
     shown = [0]
 
     def keep(records: list[dict]) -> None:

@@ -43,7 +43,8 @@ import numpy as np
 from ..comfort.ride import RideMetrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop
-from ..control.stability import DiskMargin, LoopStability, disk_margin, loop_stability
+from ..control.stability import (UNSTABLE_GROWTH_PER_S, DiskMargin, LoopStability,
+                                 disk_margin, loop_stability)
 from ..errors import DesignError, InputError
 from ..ninedof.model import NineDofModel
 from ..schemes import stage_of
@@ -118,6 +119,11 @@ class LoadRobustness:
     ride_failure : ``None``, ``"unstable"`` (the sampled loop has a pole outside the unit
         circle: not simulated) or ``"diverged"`` (the record is not finite or exceeds
         :data:`railride.validation.semi_active_limits.DIVERGED_ACC`)
+    controller_unstable_poles : poles of the controller itself (its linear loop, clipping
+        bypassed, the loop open) outside the unit circle. An unstable controller keeps the
+        loop stable only by exact encirclements of the plant's poles, and its states
+        diverge whenever the loop is broken (a device saturating or failing)
+    controller_max_growth_per_s : largest ``Re(s)`` of those poles [1/s]
     """
 
     scheme: str
@@ -130,6 +136,8 @@ class LoadRobustness:
     ranges: dict[str, StableRange]
     design: dict[str, Any] = dataclasses.field(default_factory=dict)
     ride_failure: str | None = None
+    controller_unstable_poles: int = 0
+    controller_max_growth_per_s: float = float("-inf")
 
     def covers(self, change: float) -> bool:
         """Whether every parameter's range covers ``1 +- change``."""
@@ -142,7 +150,11 @@ class LoadRobustness:
                 "ride": None if self.ride is None else self.ride.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
                 "ranges": {k: v.to_dict() for k, v in self.ranges.items()},
-                "design": dict(self.design), "ride_failure": self.ride_failure}
+                "design": dict(self.design), "ride_failure": self.ride_failure,
+                "controller_unstable_poles": self.controller_unstable_poles,
+                "controller_max_growth_per_s": (
+                    self.controller_max_growth_per_s
+                    if np.isfinite(self.controller_max_growth_per_s) else None)}
 
 
 def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices,
@@ -181,6 +193,18 @@ def _coordinate_labeller(plant: ControlPlant):
         return labels[int(np.argmax(energy))]
 
     return label
+
+
+def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
+    """(number of poles outside the unit circle, largest ``Re(s)`` [1/s]) of the
+    controller's own linear loop (clipping bypassed: ``A + Bu C``); ``(0, -inf)`` for a
+    static controller."""
+    a = ctrl.linear_loop()[0]
+    if not a.size:
+        return 0, float("-inf")
+    lam = np.linalg.eigvals(a).astype(complex)
+    growth = np.log(np.maximum(np.abs(lam), 1e-300)) / ctrl.dt_s
+    return int(np.sum(growth > UNSTABLE_GROWTH_PER_S)), float(growth.max())
 
 
 def _variant(vehicle: Vehicle, parameter: str, factor: float) -> Vehicle:
@@ -301,8 +325,9 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     ranges = {p: stable_range(vehicle, stage, ctrl, carbody, p, step, reach, nominal)
               for p in parameters}
     margin = None
+    design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
+    n_unstable, growth = controller_poles(loop_ctrl)
     if nominal.stable:
-        design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
         nyquist_hz = 0.5 / loop_ctrl.dt_s
         margin = disk_margin(design_plant.discretise(loop_ctrl.dt_s), loop_ctrl,
                              np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200))
@@ -310,7 +335,7 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                                         "nominal_damping_ns_per_m") if k in ctrl.info}
     return LoadRobustness(scheme, controller, float(sf), carbody,
                           float(level_per_n) if controller == "hinf" else None, ride, margin,
-                          ranges, design, ride_failure)
+                          ranges, design, ride_failure, n_unstable, growth)
 
 def sweep_key(record: dict[str, Any]) -> tuple:
     """What identifies a record of a sweep: scheme, controller and W_act level (none for
