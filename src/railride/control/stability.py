@@ -169,6 +169,18 @@ def _labeller(vec: np.ndarray, n_plant: int, label_of) -> Callable[[int], str]:
     return label
 
 
+def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
+    """(number of poles outside the unit circle, largest ``Re(s)`` [1/s]) of the
+    controller's own linear loop (clipping bypassed: ``A + Bu C``); ``(0, -inf)`` for a
+    static controller."""
+    a = ctrl.linear_loop()[0]
+    if not a.size:
+        return 0, float("-inf")
+    lam = np.linalg.eigvals(a).astype(complex)
+    growth = np.log(np.maximum(np.abs(lam), 1e-300)) / ctrl.dt_s
+    return int(np.sum(growth > UNSTABLE_GROWTH_PER_S)), float(growth.max())
+
+
 def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
                 f_hz: np.ndarray | None = None) -> DiskMargin:
     """Balanced disk margin of ``ctrl`` on ``plant``, loop broken at the device commands.

@@ -188,6 +188,8 @@ def _stability_cells(st: dict[str, Any] | None) -> tuple[str, str, str]:
               f"{dm['phase_margin_deg']:.0f}°)")
     if not st["design_model"]["stable"]:
         margin = "design loop unstable"
+    if st.get("controller_unstable_poles"):
+        margin += f"; controller unstable on its own ({st['controller_unstable_poles']} poles)"
     return poles, margin, "yes" if st["stable"] else "NO"
 
 
@@ -211,8 +213,11 @@ def _robust_table(result: dict[str, Any]) -> str:
                  "ratio above 0.1 Hz and the coordinate that dominates the mode. Semi-active: "
                  "the valve cannot feed energy in, so the vehicle with every device a damper "
                  "of constant coefficient from d_min to d_max decides (evidence, not proof: "
-                 "the creep forces make the vehicle itself non-passive). Disk margin: balanced multi-loop margin alpha "
-                 "at the device commands of the design model (gain and phase range).")
+                 "the creep forces make the vehicle itself non-passive). Disk margin: "
+                 "balanced multi-loop margin alpha at the device commands of the design "
+                 "model (gain and phase range); 'controller unstable on its own': the "
+                 "controller's poles with the loop open, outside the unit circle (its "
+                 "states diverge when the loop is broken, e.g. by a failed device).")
     lines.append("")
     lines.append("9-DOF columns: the same nominal design on the perturbed 9-DOF model (same "
                  "vertical track); shown for the perturbed variants.")

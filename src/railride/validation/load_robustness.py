@@ -43,8 +43,8 @@ import numpy as np
 from ..comfort.ride import RideMetrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop
-from ..control.stability import (UNSTABLE_GROWTH_PER_S, DiskMargin, LoopStability,
-                                 disk_margin, loop_stability)
+from ..control.stability import (DiskMargin, LoopStability, controller_poles, disk_margin,
+                                 loop_stability)
 from ..errors import DesignError, InputError
 from ..ninedof.model import NineDofModel
 from ..schemes import stage_of
@@ -193,18 +193,6 @@ def _coordinate_labeller(plant: ControlPlant):
         return labels[int(np.argmax(energy))]
 
     return label
-
-
-def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
-    """(number of poles outside the unit circle, largest ``Re(s)`` [1/s]) of the
-    controller's own linear loop (clipping bypassed: ``A + Bu C``); ``(0, -inf)`` for a
-    static controller."""
-    a = ctrl.linear_loop()[0]
-    if not a.size:
-        return 0, float("-inf")
-    lam = np.linalg.eigvals(a).astype(complex)
-    growth = np.log(np.maximum(np.abs(lam), 1e-300)) / ctrl.dt_s
-    return int(np.sum(growth > UNSTABLE_GROWTH_PER_S)), float(growth.max())
 
 
 def _variant(vehicle: Vehicle, parameter: str, factor: float) -> Vehicle:

@@ -9,6 +9,10 @@ For one design and one vehicle (nominal or a robustness variant):
   told from one it did;
 * ``design_model``: poles of the same controller on the design model of this vehicle, and
   its balanced disk margin at the device commands (:mod:`railride.control.stability`);
+* ``controller_unstable_poles``: poles of the controller's own linear loop (the loop open)
+  outside the unit circle (:func:`railride.control.stability.controller_poles`): a loop
+  closed by an unstable controller is stable only through exact encirclements, and the
+  controller's states diverge when the loop is broken;
 * semi-active schemes: ``device_bounds``, the 3-D vehicle with every device a damper of
   constant coefficient, at ``d_min``, at ``d_max`` and at :data:`N_BOUNDS` - 2 levels
   between (geometric). The valve keeps ``F v_rel >= 0`` whatever the demand, so the device
@@ -45,7 +49,7 @@ from ..control.plant import stage_of
 from ..control.semi_active_design import (designed_loop, nominal_damper_of, with_damper,
                                           without_nominal_damper)
 from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
-                                 disk_margin, loop_stability)
+                                 controller_poles, disk_margin, loop_stability)
 from ..fmbs.linear_cache import ResultCache, array_digest, build_key
 from ..vehicle import Vehicle
 
@@ -66,6 +70,7 @@ class StabilityEvidence:
     design_model: LoopStability
     disk_margin: DiskMargin | None
     device_bounds: dict[str, LoopStability] = field(default_factory=dict)
+    controller_unstable_poles: int = 0
 
     @property
     def stable(self) -> bool:
@@ -78,7 +83,8 @@ class StabilityEvidence:
                 "three_d_open": self.three_d_open.to_dict(),
                 "design_model": self.design_model.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
-                "device_bounds": {k: v.to_dict() for k, v in self.device_bounds.items()}}
+                "device_bounds": {k: v.to_dict() for k, v in self.device_bounds.items()},
+                "controller_unstable_poles": self.controller_unstable_poles}
 
 
 @dataclass(frozen=True)
@@ -250,4 +256,5 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
                 damped_vehicle(None, stage, float(c), v3.lin, v3.extension_rates),
                 f"3-D linearised, devices as dampers of {float(c):g} N s/m",
                 label_of=v3.label))
-    return StabilityEvidence(three_d, v3.open_loop, design, margin, bounds)
+    return StabilityEvidence(three_d, v3.open_loop, design, margin, bounds,
+                             controller_poles(loop_ctrl)[0])
