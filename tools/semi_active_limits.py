@@ -1,6 +1,7 @@
 """What the semi-active device costs each semi-active design, on its 9-DOF design model.
 
-For every semi-active scheme, controller, design rule and SF level, runs the design five
+For every semi-active scheme, controller, design rule and SF level (at one level of the
+H-infinity force weight, ``--actuator-weight``), runs the design five
 ways (:mod:`railride.validation.semi_active_limits`: its own linear loop, the valve, the
 valve with three times ``d_max``, without ``d_min``, with both) over an FRA 5 record at
 120 km/h, 1 kHz, and prints the Wk RMS change at front / centre and the centre's

@@ -70,3 +70,26 @@ def test_disk_margin_of_a_static_loop():
     a = dm.alpha
     expected_db = 20 * math.log10((1 + a / 2) / (1 - a / 2)) if a < 2 else math.inf
     assert dm.gain_margin_db == pytest.approx(expected_db, rel=1e-3)
+
+
+def test_a_controller_is_counted_unstable_by_its_own_poles(with_unstable_state):
+    """controller_poles: none for a stable controller; one more state at z = 1.01 (at
+    1 kHz it grows at ln(1.01) / 1 ms, about 10 1/s) is one unstable pole; a complex
+    pair outside the circle counts once."""
+    import dataclasses
+
+    from railride.control.stability import controller_poles
+
+    dt = 1e-3
+    a = np.array([[0.9, 0.1], [-0.1, 0.9]])               # |z| = 0.906: stable pair
+    ctrl = ControllerMatrices(a, np.ones((2, 1)), np.zeros((2, 1)), np.ones((1, 2)),
+                              np.zeros((1, 1)), dt, ("acc_centre",), ("s1",), None, {})
+    n, growth = controller_poles(ctrl)
+    assert n == 0 and growth == pytest.approx(np.log(np.hypot(0.9, 0.1)) / dt)
+    n, growth = controller_poles(with_unstable_state(ctrl))
+    assert n == 1 and growth == pytest.approx(np.log(1.01) / dt)
+    pair = dataclasses.replace(ctrl, A=np.array([[1.0, 0.1], [-0.1, 1.0]]))
+    assert controller_poles(pair)[0] == 1
+    static = dataclasses.replace(ctrl, A=np.zeros((0, 0)), By=np.zeros((0, 1)),
+                                 Bu=np.zeros((0, 1)), C=np.zeros((1, 0)))
+    assert controller_poles(static) == (0, float("-inf"))

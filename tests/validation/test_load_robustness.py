@@ -178,23 +178,3 @@ def test_bad_options_are_one_line_exit_2(capsys, extra, fragment):
     err = capsys.readouterr().err.strip()
     assert err.startswith("railride: error:") and fragment in err and "\n" not in err
 
-
-def test_a_controller_is_counted_unstable_by_its_own_poles(vehicle):
-    import numpy as np
-
-    from railride.control.stability import controller_poles
-
-    ctrl = design_scheme_controller(vehicle, "active-secondary", "hinf", 1.0,
-                                    design_model="beam").matrices
-    n, growth = controller_poles(ctrl)
-    assert n == 0 and growth < 0
-    # one more state, decoupled, at z = 1.01 (at 1 kHz it grows at ~10 1/s)
-    n_x = ctrl.A.shape[0]
-    a = np.zeros((n_x + 1, n_x + 1))
-    a[:n_x, :n_x], a[n_x, n_x] = ctrl.A, 1.01
-    worse = dataclasses.replace(
-        ctrl, A=a, By=np.vstack([ctrl.By, np.zeros((1, ctrl.By.shape[1]))]),
-        Bu=np.vstack([ctrl.Bu, np.zeros((1, ctrl.Bu.shape[1]))]),
-        C=np.hstack([ctrl.C, np.zeros((ctrl.C.shape[0], 1))]))
-    n, growth = controller_poles(worse)
-    assert n == 1 and growth == pytest.approx(np.log(1.01) / ctrl.dt_s)

@@ -101,7 +101,8 @@ def test_controlled_cases_of_one_vehicle_speed_and_stage_run_in_one_task(vehicle
         c.scheme.mechatronic and c.kind in ("speed", "robustness") for c in cases)
 
 
-def test_evidence_counts_the_controllers_own_unstable_poles(vehicle, controllers):
+def test_evidence_counts_the_controllers_own_unstable_poles(vehicle, controllers,
+                                                          with_unstable_state):
     """The record says whether the controller is stable with the loop open, and the
     robustness table's margin cell says so when it is not."""
     from railride.validation._fmbs_report import _stability_cells
@@ -111,22 +112,8 @@ def test_evidence_counts_the_controllers_own_unstable_poles(vehicle, controllers
     assert rec["controller_unstable_poles"] == 0
     assert "unstable on its own" not in _stability_cells(rec)[1]
     # one more controller state, decoupled, just outside the unit circle
-    bad = _with_unstable_state(active)
+    bad = with_unstable_state(active)
     rec = _evidence(vehicle, bad, "active-primary").to_dict()
     assert rec["controller_unstable_poles"] == 1
-    assert "controller unstable on its own (1 poles)" in _stability_cells(rec)[1]
+    assert "controller unstable on its own (1 pole)" in _stability_cells(rec)[1]
 
-
-def _with_unstable_state(ctrl, z=1.01):
-    """``ctrl`` with a decoupled extra state of pole ``z`` (outputs and inputs untouched)."""
-    import dataclasses
-
-    import numpy as np
-
-    n = ctrl.A.shape[0]
-    a = np.zeros((n + 1, n + 1))
-    a[:n, :n], a[n, n] = ctrl.A, z
-    return dataclasses.replace(
-        ctrl, A=a, By=np.vstack([ctrl.By, np.zeros((1, ctrl.By.shape[1]))]),
-        Bu=np.vstack([ctrl.Bu, np.zeros((1, ctrl.Bu.shape[1]))]),
-        C=np.hstack([ctrl.C, np.zeros((ctrl.C.shape[0], 1))]))

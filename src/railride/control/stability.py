@@ -170,15 +170,30 @@ def _labeller(vec: np.ndarray, n_plant: int, label_of) -> Callable[[int], str]:
 
 
 def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
-    """(number of poles outside the unit circle, largest ``Re(s)`` [1/s]) of the
-    controller's own linear loop (clipping bypassed: ``A + Bu C``); ``(0, -inf)`` for a
-    static controller."""
+    """Unstable poles of a controller on its own: its linear loop ``A + Bu C`` (clipping
+    bypassed), the loop to the plant open.
+
+    Parameters
+    ----------
+    ctrl
+        Controller matrices.
+
+    Returns
+    -------
+    n_unstable : int
+        Poles outside the unit circle, a complex pair counted once (as the poles of
+        :func:`loop_stability`).
+    max_growth_per_s : float
+        Largest ``Re(s) = ln|z| / dt`` over all its poles [1/s] (negative for a stable
+        controller; ``-inf`` for a static one).
+    """
     a = ctrl.linear_loop()[0]
     if not a.size:
         return 0, float("-inf")
     lam = np.linalg.eigvals(a).astype(complex)
     growth = np.log(np.maximum(np.abs(lam), 1e-300)) / ctrl.dt_s
-    return int(np.sum(growth > UNSTABLE_GROWTH_PER_S)), float(growth.max())
+    return (int(np.sum((growth > UNSTABLE_GROWTH_PER_S) & (lam.imag >= 0))),
+            float(growth.max()))
 
 
 def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,

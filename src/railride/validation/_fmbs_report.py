@@ -188,8 +188,12 @@ def _stability_cells(st: dict[str, Any] | None) -> tuple[str, str, str]:
               f"{dm['phase_margin_deg']:.0f}°)")
     if not st["design_model"]["stable"]:
         margin = "design loop unstable"
-    if st.get("controller_unstable_poles"):
-        margin += f"; controller unstable on its own ({st['controller_unstable_poles']} poles)"
+    n_own = st.get("controller_unstable_poles")
+    if n_own is None:
+        margin += "; controller's own poles not recorded"
+    elif n_own:
+        margin += (f"; controller unstable on its own ({n_own} pole"
+                   f"{'s' if n_own > 1 else ''})")
     return poles, margin, "yes" if st["stable"] else "NO"
 
 
@@ -216,8 +220,9 @@ def _robust_table(result: dict[str, Any]) -> str:
                  "the creep forces make the vehicle itself non-passive). Disk margin: "
                  "balanced multi-loop margin alpha at the device commands of the design "
                  "model (gain and phase range); 'controller unstable on its own': the "
-                 "controller's poles with the loop open, outside the unit circle (its "
-                 "states diverge when the loop is broken, e.g. by a failed device).")
+                 "controller's poles with the loop to the plant open, outside the unit circle "
+                 "(a complex pair counted once; its states diverge whenever the loop is "
+                 "broken outside it, by a failed device or sensor).")
     lines.append("")
     lines.append("9-DOF columns: the same nominal design on the perturbed 9-DOF model (same "
                  "vertical track); shown for the perturbed variants.")

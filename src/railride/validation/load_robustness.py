@@ -120,10 +120,12 @@ class LoadRobustness:
         circle: not simulated) or ``"diverged"`` (the record is not finite or exceeds
         :data:`railride.validation.semi_active_limits.DIVERGED_ACC`)
     controller_unstable_poles : poles of the controller itself (its linear loop, clipping
-        bypassed, the loop open) outside the unit circle. An unstable controller keeps the
-        loop stable only by exact encirclements of the plant's poles, and its states
-        diverge whenever the loop is broken (a device saturating or failing)
-    controller_max_growth_per_s : largest ``Re(s)`` of those poles [1/s]
+        bypassed, the loop to the plant open) outside the unit circle, a complex pair
+        counted once. Such a loop relies on the plant to stabilise its controller, and
+        the controller's states diverge whenever the loop is broken outside it (a failed
+        device or sensor)
+    controller_max_growth_per_s : largest ``Re(s)`` over all the controller's poles [1/s]
+        (negative when it is stable; ``None`` in the JSON for a static controller)
     """
 
     scheme: str

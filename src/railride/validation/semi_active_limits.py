@@ -105,7 +105,8 @@ class DeviceCost:
         scaling factor, semi-active design rule, design model's car body)
     runs : run name (:data:`RUNS`) -> :class:`RunFigures`, or ``None`` for a run that
         failed (its reason in ``failures``)
-    design : the design's own record (nominal damper ``c0`` [N s/m], gamma, order, ...)
+    design : the design's own record (nominal damper ``c0`` [N s/m], gamma, order, the
+        H-infinity force-weight level ``actuator_level_per_n`` [1/N], ...)
     failures : run name -> why it has no figures: ``"unstable"`` (the sampled linear loop
         has a pole outside the unit circle; not simulated) or ``"diverged"`` (the record
         is not finite or exceeds :data:`DIVERGED_ACC`)

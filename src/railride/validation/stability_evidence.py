@@ -9,10 +9,11 @@ For one design and one vehicle (nominal or a robustness variant):
   told from one it did;
 * ``design_model``: poles of the same controller on the design model of this vehicle, and
   its balanced disk margin at the device commands (:mod:`railride.control.stability`);
-* ``controller_unstable_poles``: poles of the controller's own linear loop (the loop open)
-  outside the unit circle (:func:`railride.control.stability.controller_poles`): a loop
-  closed by an unstable controller is stable only through exact encirclements, and the
-  controller's states diverge when the loop is broken;
+* ``controller_unstable_poles``: poles of the controller's own linear loop (the loop to
+  the plant open) outside the unit circle, a complex pair counted once
+  (:func:`railride.control.stability.controller_poles`): such a loop relies on the plant
+  to stabilise its controller, and the controller's states diverge whenever the loop is
+  broken outside it (a failed device or sensor);
 * semi-active schemes: ``device_bounds``, the 3-D vehicle with every device a damper of
   constant coefficient, at ``d_min``, at ``d_max`` and at :data:`N_BOUNDS` - 2 levels
   between (geometric). The valve keeps ``F v_rel >= 0`` whatever the demand, so the device
