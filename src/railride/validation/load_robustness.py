@@ -17,14 +17,19 @@ of the H-infinity force weight W_act), and reports
     the balanced multi-loop disk margin at the device commands (the nominal design model).
 ``ranges``
     for the car-body mass factor and for the suspension factor (every part of the car
-    body's mass, and every primary and secondary stiffness and damping, scaled as the
-    robustness rows scale them, :func:`railride.validation._fmbs_setup.vehicle_variant`):
+    body's mass; every stiffness and damping of the primary and secondary suspension
+    tables, not the controlled stage's residual damping nor a semi-active design's nominal
+    damper; scaled as the robustness rows scale them,
+    :func:`railride.validation._fmbs_setup.vehicle_variant`):
     the factors on a grid of :data:`STEP` from 1 outward up to :data:`REACH` over which the
     sampled loop on the variant's design model keeps every pole inside the unit circle,
     and the first grid factor each side that does not, with its fastest-growing pole. The
     range is the unbroken stretch around 1; a loop that recovers further out is not counted.
     A semi-active scheme's range is that of its linear demand loop (the clipping bypassed;
     the valve itself cannot feed energy in, :mod:`railride.validation.stability_evidence`).
+``controller_unstable_poles``
+    the controller's own poles outside the unit circle, the loop to the plant open
+    (:func:`railride.control.stability.controller_poles`).
 
 The level of W_act sets how hard the H-infinity designs work: the seed's Table 2 is
 reproduced at :data:`railride.control.weights.TABLE2_LEVEL`; a higher level asks the
@@ -326,6 +331,7 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     return LoadRobustness(scheme, controller, float(sf), carbody,
                           float(level_per_n) if controller == "hinf" else None, ride, margin,
                           ranges, design, ride_failure, n_unstable, growth)
+
 
 def sweep_key(record: dict[str, Any]) -> tuple:
     """What identifies a record of a sweep: scheme, controller and W_act level (none for
