@@ -218,7 +218,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _covers(rec: dict, change: float) -> bool:
-    """:meth:`railride.validation.load_robustness.LoadRobustness.covers` of a record."""
-    return bool(rec["ranges"]) and all(
-        r["unstable_below"] != 1.0 and r["lower"] <= 1 - change + 1e-9
-        and r["upper"] >= 1 + change - 1e-9 for r in rec["ranges"].values())
+    from ..validation.load_robustness import record_covers
+
+    return record_covers(rec, change)

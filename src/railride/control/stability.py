@@ -196,6 +196,14 @@ def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
             float(growth.max()))
 
 
+def design_disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices) -> DiskMargin:
+    """:func:`disk_margin` as the stability evidence reports it on a design model: 200
+    log-spaced frequencies from 0.05 Hz to 0.9 times the Nyquist frequency."""
+    nyquist_hz = 0.5 / ctrl.dt_s
+    return disk_margin(plant, ctrl, np.logspace(math.log10(0.05),
+                                                math.log10(0.9 * nyquist_hz), 200))
+
+
 def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
                 f_hz: np.ndarray | None = None) -> DiskMargin:
     """Balanced disk margin of ``ctrl`` on ``plant``, loop broken at the device commands.

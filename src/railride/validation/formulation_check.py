@@ -74,12 +74,12 @@ def check_record(cases: Sequence[Case], records: Sequence[dict[str, Any]]
                 if math.isfinite(d) and abs(d) > abs(worst[0]):
                     worst = (d, scheme, p)
         schemes[scheme] = row
-    said = {f"{scheme} ({form})": by[form]["warnings"] for scheme, by in runs.items()
-            for form in FORMULATIONS if by.get(form, {}).get("warnings")}
+    said: dict[str, list[str]] = {}
     for scheme, by in runs.items():
         w = {f: by[f]["warnings"] for f in FORMULATIONS if by.get(f, {}).get("warnings")}
         if w:
             schemes[scheme]["warnings"] = w
+            said.update({f"{scheme} ({f})": msgs for f, msgs in w.items()})
     if said:
         first = next(iter(said.values()))[0]
         n_runs = sum(len(by) for by in runs.values())

@@ -46,18 +46,18 @@ from typing import Any, Callable
 import numpy as np
 
 from ..comfort.ride import RideMetrics
-from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
+from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices
 from ..control.semi_active_design import designed_loop
-from ..control.stability import (DiskMargin, LoopStability, controller_poles, disk_margin,
-                                 loop_stability)
-from ..errors import DesignError, InputError
+from ..control.stability import (DiskMargin, LoopStability, controller_poles,
+                                 design_disk_margin, loop_stability)
+from ..errors import InputError
 from ..ninedof.model import NineDofModel
 from ..schemes import stage_of
 from ..track import WheelInputs
 from ..vehicle import Vehicle
 from ._fmbs_setup import vehicle_variant
 from .scheme_controller import design_scheme_controller
-from .semi_active_limits import DIVERGED_ACC, RunFigures, run_figures
+from .semi_active_limits import RunFigures, run_closed_loop, run_figures
 
 STEP = 0.05
 """Grid step of the load and suspension factors [-]."""
@@ -182,8 +182,13 @@ def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices
         Car body of the design model, ``"fe"`` or ``"beam"``.
     """
     plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
-    return loop_stability(plant.discretise(loop_ctrl.dt_s), loop_ctrl,
-                          f"design model ({carbody})", _coordinate_labeller(plant))
+    return _stability(plant, plant.discretise(loop_ctrl.dt_s), loop_ctrl, carbody)
+
+
+def _stability(plant: ControlPlant, sampled: Any, loop_ctrl: ControllerMatrices,
+               carbody: str) -> LoopStability:
+    return loop_stability(sampled, loop_ctrl, f"design model ({carbody})",
+                          _coordinate_labeller(plant))
 
 
 def _coordinate_labeller(plant: ControlPlant):
@@ -304,33 +309,28 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                                     design_speed_kmh=speed_kmh,
                                     actuator_level_per_n=level_per_n).matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
-    ride, ride_failure = None, None
-    try:
-        with np.errstate(over="ignore", invalid="ignore"):
-            res = next(iter_closed_loop([ClosedLoopCase(plant, ctrl)], inputs.displacement,
-                                        inputs.velocity, fs_hz, lead_in_s))
-        acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
-        if np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC:
-            ride = run_figures(res, passive, plant.devices)
-        else:
-            ride_failure = "diverged"
-    except DesignError:             # the sampled loop is unstable: not simulated
-        ride_failure = "unstable"
-    nominal = design_loop_stability(vehicle, stage, ctrl, carbody)
+    res, ride_failure = run_closed_loop(ClosedLoopCase(plant, ctrl), inputs, fs_hz,
+                                        lead_in_s)
+    ride = None if res is None else run_figures(res, passive, plant.devices)
+    design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
+    sampled = design_plant.discretise(loop_ctrl.dt_s)
+    nominal = _stability(design_plant, sampled, loop_ctrl, carbody)
     ranges = {p: stable_range(vehicle, stage, ctrl, carbody, p, step, reach, nominal)
               for p in parameters}
-    margin = None
-    design_plant, loop_ctrl = designed_loop(vehicle, stage, ctrl, carbody)
     n_unstable, growth = controller_poles(loop_ctrl)
-    if nominal.stable:
-        nyquist_hz = 0.5 / loop_ctrl.dt_s
-        margin = disk_margin(design_plant.discretise(loop_ctrl.dt_s), loop_ctrl,
-                             np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200))
+    margin = design_disk_margin(sampled, loop_ctrl) if nominal.stable else None
     design = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
                                         "nominal_damping_ns_per_m") if k in ctrl.info}
     return LoadRobustness(scheme, controller, float(sf), carbody,
                           float(level_per_n) if controller == "hinf" else None, ride, margin,
                           ranges, design, ride_failure, n_unstable, growth)
+
+
+def record_covers(record: dict[str, Any], change: float) -> bool:
+    """:meth:`LoadRobustness.covers` of a record (:meth:`LoadRobustness.to_dict`); false for
+    a design that failed (no ranges)."""
+    ranges = [StableRange(**r) for r in record["ranges"].values()]
+    return bool(ranges) and all(r.covers(change) for r in ranges)
 
 
 def sweep_key(record: dict[str, Any]) -> tuple:

@@ -163,6 +163,23 @@ def _device_force(result: SimulationResult, d: str, c0_ns_per_m: float) -> np.nd
     return f + c0_ns_per_m * result[f"vrel_{d}"] if c0_ns_per_m else f
 
 
+def run_closed_loop(case: ClosedLoopCase, inputs: WheelInputs, fs_hz: float,
+                    lead_in_s: float) -> tuple[SimulationResult | None, str | None]:
+    """``(result, None)`` of one 9-DOF closed-loop run, or ``(None, why)``: ``"unstable"``
+    (the sampled loop has a pole outside the unit circle: not simulated) or ``"diverged"``
+    (the record is not finite or exceeds :data:`DIVERGED_ACC`)."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):
+            res = next(iter_closed_loop([case], inputs.displacement, inputs.velocity, fs_hz,
+                                        lead_in_s))
+    except DesignError:
+        return None, "unstable"
+    acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
+    if not (np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC):
+        return None, "diverged"
+    return res, None
+
+
 def run_figures(result: SimulationResult, passive: RideMetrics, devices: tuple[str, ...],
                 c0_ns_per_m: float = 0.0) -> RunFigures:
     """Ride figures of a 9-DOF run against ``passive`` (same model and record), with the
@@ -280,16 +297,9 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     failures: dict[str, str] = {}
     shares = (float("nan"),) * 3
     for name, case in cases:
-        try:
-            with np.errstate(over="ignore", invalid="ignore"):
-                res = next(iter_closed_loop([case], inputs.displacement, inputs.velocity,
-                                            fs_hz, lead_in_s))
-        except DesignError:             # a sampled loop that is unstable: not simulated
-            runs[name], failures[name] = None, "unstable"
-            continue
-        acc = np.vstack([res[f"acc_{p}"] for p in ("front", "centre", "rear")])
-        if not (np.all(np.isfinite(acc)) and np.abs(acc).max() < DIVERGED_ACC):
-            runs[name], failures[name] = None, "diverged"
+        res, why = run_closed_loop(case, inputs, fs_hz, lead_in_s)
+        if res is None:
+            runs[name], failures[name] = None, why
             continue
         if name == "linear":
             runs[name] = run_figures(res, passive, plant.devices, c0)

@@ -50,7 +50,7 @@ from ..control.plant import stage_of
 from ..control.semi_active_design import (designed_loop, nominal_damper_of, with_damper,
                                           without_nominal_damper)
 from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
-                                 controller_poles, disk_margin, loop_stability)
+                                 controller_poles, design_disk_margin, loop_stability)
 from ..fmbs.linear_cache import ResultCache, array_digest, build_key
 from ..vehicle import Vehicle
 
@@ -242,10 +242,7 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
     design = _loop(("design",) + dkey, lambda: loop_stability(
         design_plant, design_ctrl, f"design model ({design_model}){with_c0}",
         lambda v: names[int(np.argmax(np.abs(v)))]))
-    nyquist_hz = 0.5 / ctrl.dt_s
-    margin = _loop(("margin",) + dkey, lambda: disk_margin(
-        design_plant, design_ctrl,
-        np.logspace(np.log10(0.05), np.log10(0.9 * nyquist_hz), 200)))
+    margin = _loop(("margin",) + dkey, lambda: design_disk_margin(design_plant, design_ctrl))
     bounds: dict[str, LoopStability] = {}
     if ctrl.semi_active is not None:
         law = ctrl.semi_active
