@@ -9,9 +9,10 @@ beam) over an FRA 5 record at 120 km/h
 acceleration at the car-body front and centre, passive and controlled [m/s^2], their
 ratio, the RMS device force [N], the design's Riccati residuals, the sampled loop's
 spectral radius and the balanced disk margin at the device commands on the design model
-(:func:`railride.control.stability.disk_margin`). ``--measurement-noise`` redesigns with
-that accelerometer noise intensity [(m/s^2)^2/Hz] instead of the default (the rest of the
-validation's settings kept). A refused design is recorded with its reason.
+(:func:`railride.control.stability.disk_margin`). The filter's accelerometer noise is the
+validation's, the noise rule's level (:mod:`railride.validation.lqg_noise`);
+``--measurement-noise`` redesigns with that intensity [(m/s^2)^2/Hz] instead (``1e-8``: the
+seed's W_n level, the figures of docs/controllers.md's design-rule notes). A refused design is recorded with its reason.
 
 Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100] [--carbody fe]
 [--measurement-noise X]``
@@ -20,14 +21,12 @@ Run: ``python benchmarks/lqg_fe.py [--sf 1] [--seed 1] [--duration-s 100] [--car
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 
 import numpy as np
 
 from railride.comfort.weighting import apply_weighting
-from railride.control import (ClosedLoopCase, ControlPlant, LqgSettings, design_lqg,
-                              simulate_closed_loop)
+from railride.control import ClosedLoopCase, ControlPlant, simulate_closed_loop
 from railride.control.stability import disk_margin
 from railride.errors import DesignError, InputError
 from railride.ninedof.run import simulate_passive
@@ -68,15 +67,10 @@ def main() -> None:
     for scheme in ("active-secondary", "active-primary"):
         plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=args.carbody)
         try:
-            if args.measurement_noise is None:
-                ctrl = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf,
-                                                design_model=args.carbody).matrices
-            else:      # the validation's noise fit (from its active-primary design record)
-                ref = design_scheme_controller(vehicle, "active-primary", controller="lqg",
-                                               sf=args.sf, design_model=args.carbody).matrices
-                settings = dataclasses.replace(LqgSettings(**ref.info["settings"]),
-                                               measurement_noise=args.measurement_noise)
-                ctrl = design_lqg(plant, args.sf, FS, settings)
+            ctrl = design_scheme_controller(vehicle, scheme, controller="lqg", sf=args.sf,
+                                            design_model=args.carbody,
+                                            lqg_measurement_noise=args.measurement_noise
+                                            ).matrices
         except (InputError, DesignError) as exc:
             out[scheme] = {"refused": str(exc)}
             continue

@@ -27,6 +27,7 @@ Run: ``python tools/lqg_riccati_diagnostics.py [--sf 1]``
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import warnings
@@ -36,7 +37,7 @@ import numpy as np
 
 from railride.control import ControlPlant, LqgSettings, design_lqg
 from railride.control.controller import ControllerMatrices, closed_loop, discretise_zoh
-from railride.control.lqg import LQG_SENSORS, _design_model
+from railride.control.lqg import LQG_SENSORS, SEED_WN_NOISE, _design_model
 from railride.control.riccati import balancing
 from railride.errors import DesignError
 from railride.validation.scheme_controller import design_scheme_controller
@@ -185,7 +186,10 @@ def main() -> None:
     args = ap.parse_args()
     vehicle = load_vehicle()
     sc = design_scheme_controller(vehicle, "active-primary", controller="lqg", sf=args.sf)
-    settings = LqgSettings(**sc.matrices.info["settings"])
+    # the diagnosis is of the filter at the seed's W_n level (the validation's default noise
+    # now comes from the noise rule, railride.validation.lqg_noise)
+    settings = dataclasses.replace(LqgSettings(**sc.matrices.info["settings"]),
+                                   measurement_noise=SEED_WN_NOISE)
     out = {"sf": args.sf, "process_noise": [settings.process_noise_z,
                                             settings.process_noise_v]}
     for carbody in ("beam", "fe"):

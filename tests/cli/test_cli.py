@@ -78,6 +78,8 @@ def test_same_seed_same_result(tmp_path):
     (["validate", "--quick", "--vehicle-formulation", "multibody", "--formulation-check-s", "5"],
      "nothing to check"),
     (["ninedof", "--vehicle", "/nonexistent/car.toml"], "car.toml"),
+    (["validate", "--quick", "--lqg-noise", "0"], "--lqg-noise"),
+    (["study", "ninedof", "--lqg-noise", "loud"], "--lqg-noise"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, fragment):
     assert main(args) == 2

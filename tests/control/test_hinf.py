@@ -385,14 +385,23 @@ def test_a_failing_norm_computation_is_retried_then_a_failed_trial(monkeypatch):
     assert math.isnan(hinf_search.hinf_norm(sys))
 
 
-def test_worker_errors_reach_the_parent_readable():
-    """An error whose constructor needs more than its message (slycot's) comes back from a
-    worker as a RuntimeError with its type and message, not as a broken pool."""
-    from slycot.exceptions import SlycotArithmeticError
+class NeedsInfoError(Exception):
+    """An error whose constructor needs more than its message (as slycot's do): it does
+    not survive pickling."""
 
+    def __init__(self, message: str, info: int) -> None:
+        super().__init__(message)
+        self.info = info
+
+
+def test_worker_errors_reach_the_parent_readable():
+    """Such an error comes back from a worker as a RuntimeError with its type and message,
+    not as a broken pool. (Whether slycot's own errors pickle depends on what was imported
+    before, so a local class stands for them.)"""
     from railride.validation.runner import _portable
 
-    err = _portable(SlycotArithmeticError("QR did not converge", 1))
-    assert isinstance(err, RuntimeError) and "SlycotArithmeticError" in str(err)
+    err = _portable(NeedsInfoError("QR did not converge", 1))
+    assert type(err) is RuntimeError
+    assert "NeedsInfoError" in str(err) and "QR did not converge" in str(err)
     plain = ValueError("x")
     assert _portable(plain) is plain

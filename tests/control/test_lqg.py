@@ -117,10 +117,11 @@ def test_active_secondary_lqg_reduces_wk_rms_and_semi_active_is_between(plants, 
 
 
 def test_small_measurement_noise_recovers_full_state_feedback(plants, inputs):
-    # With small measurement noise the LQG recovers the full-state result. The
-    # full-state loop is the regulator on the true states (no observer).
+    # With small measurement noise (the seed's W_n level, far below the robustness rule's
+    # default) the LQG recovers the full-state result. The full-state loop is the
+    # regulator on the true states (no observer).
     plant = plants["active-secondary"]
-    lqg = design_lqg(plant, 1.0, FS)
+    lqg = design_lqg(plant, 1.0, FS, LqgSettings(measurement_noise=1e-8))
     A, _, Bu, Cy, _, Dyu, states = _design_model(plant, False)
     Q, R = 1e4 * np.eye(3), 1e-4 * np.eye(2)
     Qx = Cy[:3].T @ Q @ Cy[:3]

@@ -93,3 +93,44 @@ def test_a_controller_is_counted_unstable_by_its_own_poles(with_unstable_state):
     static = dataclasses.replace(ctrl, A=np.zeros((0, 0)), By=np.zeros((0, 1)),
                                  Bu=np.zeros((0, 1)), C=np.zeros((1, 0)))
     assert controller_poles(static) == (0, float("-inf"))
+
+
+def test_disk_margin_resolves_a_narrow_dip_a_grid_misses():
+    """Two loops, oscillators at 37.3 and 52.1 Hz (damping 4 % and 5.5 %) under negative
+    displacement feedback of 60 % of their stiffness, sampled at 1 kHz with the command
+    held: the hold's delay takes nearly all the damping, and the closed loop keeps
+    resonances at 47.05 and 65.55 Hz damped 0.40 % and 0.52 %, where S - T peaks over a
+    few tenths of a hertz. The margin must be that of a dense scan there, not that of a log
+    grid that steps over the peak."""
+    import control as ct
+    from scipy.linalg import expm
+
+    blocks, b = [], []
+    for f, zeta in ((37.3, 0.04), (52.1, 0.055)):
+        w = 2 * math.pi * f
+        blocks.append(np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]]))
+        b.append(np.array([[0.0], [w * w]]))
+    a = np.block([[blocks[0], np.zeros((2, 2))], [np.zeros((2, 2)), blocks[1]]])
+    bu = np.block([[b[0], np.zeros((2, 1))], [np.zeros((2, 1)), b[1]]])
+    m = expm(np.block([[a, bu], [np.zeros((2, 6))]]) * DT)
+    ad, bd = m[:4, :4], m[:4, 4:]
+    c = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
+    z = np.zeros((4, 0))
+    names = ("acc_front", "acc_rear")
+    plant = DiscretePlant(DT, ad, z, z, bd, c, np.zeros((2, 0)), names)
+    e = np.zeros((0, 0))
+    gain = -0.6 * np.eye(2)
+    ctrl = ControllerMatrices(e, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((2, 0)),
+                              gain, DT, names, ("s1", "s2"))
+    ls = loop_stability(plant, ctrl, "test")
+    assert ls.stable and ls.least_damped.damping_ratio < 0.005
+    grid = np.logspace(math.log10(0.05), math.log10(450.0), 200)
+    resolved = disk_margin(plant, ctrl, grid)
+    L = -ct.ss(e, np.zeros((0, 2)), np.zeros((2, 0)), gain, DT) * ct.ss(
+        ad, bd, c, np.zeros((2, 2)), DT)
+    dense = np.concatenate([grid] + [np.linspace(f - 1.0, f + 1.0, 2001)
+                                     for f in (47.05, 65.55)])
+    exact = ct.disk_margins(L, 2 * math.pi * dense)[0]
+    coarse = ct.disk_margins(L, 2 * math.pi * grid)[0]
+    assert resolved.alpha == pytest.approx(exact, rel=0.02)
+    assert coarse > 1.5 * exact                              # the grid alone misses it

@@ -9,7 +9,10 @@ The findings it asserts, on the design models, H-infinity SF 1, 120 km/h:
   stable over +-20 % car-body mass and suspension (default run);
 * the FE-matched model, the validation's design model (slow): at the Table-2 level the
   same scheme's design loses stability within +-10 % car-body mass, while at ten times the
-  level it stands +-20 % of both, and cuts the centre's Wk RMS by less.
+  level it stands +-20 % of both, and cuts the centre's Wk RMS by less;
+* LQG on the FE-matched model: the active-secondary design at the noise rule's level
+  stands +-20 % car-body mass and suspension; at the seed's W_n level (1e-8) it is unstable
+  at +-5 % of either while cutting the centre by no more than 10 points more.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from railride.errors import InputError
 from railride.track import Irregularity, wheel_inputs
 from railride.validation.load_robustness import (design_loop_stability, load_robustness,
                                                  stable_range)
-from railride.validation.scheme_controller import design_scheme_controller
+from railride.validation.scheme_controller import design_scheme_controller, lqg_rule_noise
 from railride.validation.semi_active_limits import passive_ride
 from railride.vehicle import load_vehicle
 
@@ -138,6 +141,25 @@ def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
     assert robust.ride.peak_force_n < table2.ride.peak_force_n
 
 
+def _lqg(vehicle, inputs, scheme, noise, parameters=()):
+    passive = passive_ride(vehicle, "fe", inputs, FS, LEAD_IN)
+    return load_robustness(vehicle, scheme, "lqg", TABLE2_LEVEL, "fe", inputs, FS, LEAD_IN,
+                           passive, parameters=parameters, lqg_measurement_noise=noise)
+
+
+def test_lqg_at_the_rules_noise_stands_a_load_change(vehicle, inputs):
+    ranges = ("carbody_mass", "suspension")
+    robust = _lqg(vehicle, inputs, "active-secondary", None, ranges)
+    assert robust.lqg_measurement_noise == lqg_rule_noise(vehicle, "fe")[0]
+    assert robust.covers(0.2), robust.ranges
+    seed_wn = _lqg(vehicle, inputs, "active-secondary", 1e-8, ranges)
+    assert seed_wn.lqg_measurement_noise == 1e-8
+    for r in seed_wn.ranges.values():
+        assert r.lower > 0.95 and r.upper < 1.05, r
+    assert robust.ride.change_wk["centre"] < -0.4
+    assert seed_wn.ride.change_wk["centre"] > robust.ride.change_wk["centre"] - 0.1
+
+
 def test_cli_writes_resumes_extends_and_refuses_another_setup(tmp_path, capsys):
     out = tmp_path / "lr.json"
     args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
@@ -166,8 +188,28 @@ def test_cli_writes_resumes_extends_and_refuses_another_setup(tmp_path, capsys):
     assert "lr.json" in err and "records" in err and "\n" not in err
 
 
+def test_cli_sweeps_lqg_noise_levels(tmp_path, capsys):
+    out = tmp_path / "lqg.json"
+    args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
+            "--controllers", "lqg", "--lqg-noise", "rule,1e-4", "--duration-s", "12",
+            "--json", str(out)]
+    assert main(args) == 0
+    text = capsys.readouterr().out
+    rule = lqg_rule_noise(load_vehicle(), "beam")[0]        # 1e-8 (tests/validation/test_lqg_noise.py)
+    assert f"LQG noise {rule:.2g} (m/s^2)^2/Hz: 1 of 1" in text
+    assert "LQG noise 0.0001 (m/s^2)^2/Hz: 1 of 1" in text
+    assert f"LQG noise rule on the beam design model: {rule:.2g}" in text
+    records = json.loads(out.read_text())["records"]
+    assert sorted(r["lqg_measurement_noise"] for r in records) == sorted([1e-4, rule])
+    assert all(r["level_per_n"] is None for r in records)
+    assert main(args) == 0
+    assert "0 designs computed" in capsys.readouterr().out
+
+
 @pytest.mark.parametrize("extra,fragment", [
     (["--levels", "strong"], "--levels"),
+    (["--lqg-noise", "0"], "--lqg-noise"),
+    (["--lqg-noise", "quiet"], "--lqg-noise"),
     (["--schemes", "active-tertiary"], "--schemes"),
     (["--controllers", "pid"], "--controllers"),
     (["--sf", "-1"], "--sf"),

@@ -136,6 +136,29 @@ def actuator_level(text: str) -> float:
     return value
 
 
+def add_lqg_noise_arg(p: argparse.ArgumentParser) -> None:
+    """``--lqg-noise``: the LQG Kalman filter's accelerometer noise intensity."""
+    p.add_argument("--lqg-noise", default="rule", metavar="INTENSITY",
+                   help="accelerometer noise intensity the LQG Kalman filter is designed for: "
+                        "rule (default: the lowest decade from 1e-8 up at which every "
+                        "scheme's LQG design keeps a disk margin of 0.5 on its design model) "
+                        "or a number [(m/s^2)^2/Hz]")
+
+
+def lqg_noise(text: str, flag: str = "--lqg-noise") -> float | None:
+    """The noise intensity [(m/s^2)^2/Hz] of an ``--lqg-noise`` value (``None``: the rule)."""
+    if text.strip() == "rule":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"{flag} = {text!r}: expected rule or a positive number "
+                         "[(m/s^2)^2/Hz]")
+    return value
+
+
 def add_semi_active_design_arg(p: argparse.ArgumentParser,
                                default: str = "about-passive") -> None:
     """``--semi-active-design``: how a semi-active scheme gets its controller."""

@@ -1,6 +1,7 @@
 """``railride study load-robustness``: each scheme's design over levels of the H-infinity
-force weight, on its design model: what it does there and over which car-body mass and
-suspension factors its loop stays stable (:mod:`railride.validation.load_robustness`)."""
+force weight and of the LQG filter's accelerometer noise, on its design model: what it does
+there and over which car-body mass and suspension factors its loop stays stable
+(:mod:`railride.validation.load_robustness`)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from ..schemes import MECHATRONIC
 from ..track import wheel_inputs
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_carbody_args, add_track_args,
-                     add_vehicle_args, build_track, positive_arg, speed_ms, track_metadata)
+                     add_vehicle_args, build_track, lqg_noise, positive_arg, speed_ms,
+                     track_metadata)
 
 DEFAULT_LEVELS = "table2,force,8e-5,1.6e-4"
 REQUIRED_CHANGE = 0.2
@@ -33,19 +35,26 @@ def add_parser(ssub: argparse._SubParsersAction) -> None:
         help="each scheme's design over H-infinity force-weight levels on its design model: "
              "ride, disk margin, car-body mass and suspension ranges it stays stable over",
         description="Design each scheme as the validation does, at each level of the "
-                    "H-infinity force weight W_act (LQG once), and measure on the design "
+                    "H-infinity force weight W_act and each LQG accelerometer noise "
+                    "intensity, and measure on the design "
                     "model: the Wk RMS change against the passive car on an evaluation "
                     "record (default seed 2: the designs' own record is FRA 5 seed 1, so "
                     "--seed 1 evaluates them on it), the peak device force, "
                     "the disk margin, and the car-body mass and suspension factors (5 %% "
-                    "grid, up to +-30 %%) over which the loop stays stable. With --json, an "
-                    "interrupted run resumes from the file.")
+                    "grid, up to +-30 %%) over which the loop stays stable. With LQG it "
+                    "also prints the noise rule's level: the lowest decade at which every "
+                    "scheme's LQG design has a disk margin of at least 0.5. With "
+                    "--json, an interrupted run resumes from the file.")
     add_vehicle_args(q)
     add_track_args(q, default_duration_s=60.0)
     q.set_defaults(seed=2)
     q.add_argument("--levels", default=DEFAULT_LEVELS,
                    help="W_act levels, comma-separated: table2, force or numbers [1/N] "
                         f"(default {DEFAULT_LEVELS})")
+    q.add_argument("--lqg-noise", default="rule",
+                   help="LQG accelerometer noise intensities, comma-separated: rule (the "
+                        "default: the noise rule's level on the design model) or numbers "
+                        "[(m/s^2)^2/Hz]")
     q.add_argument("--schemes", default=",".join(MECHATRONIC),
                    help="mechatronic schemes, comma-separated (default all four)")
     q.add_argument("--controllers", default="hinf,lqg", help="hinf, lqg or both")
@@ -74,6 +83,17 @@ def _levels(text: str) -> list[float]:
         pass
     raise InputError(f"--levels = {text!r}: expected a comma-separated list of table2, force "
                      "or positive numbers [1/N]")
+
+
+def _noises(text: str) -> list[float | None]:
+    items = [s for s in text.split(",") if s.strip()]
+    try:
+        if items:
+            return [lqg_noise(s) for s in items]
+    except InputError:
+        pass
+    raise InputError(f"--lqg-noise = {text!r}: expected a comma-separated list of rule or "
+                     "positive numbers [(m/s^2)^2/Hz]")
 
 
 def _config(args, vehicle) -> dict:
@@ -135,7 +155,8 @@ def _range_text(r: dict) -> str:
 
 
 def _row(rec: dict) -> str:
-    level = "-" if rec["level_per_n"] is None else f"{rec['level_per_n']:.2g}"
+    weight = rec["level_per_n"] if rec["controller"] == "hinf" else rec.get("lqg_measurement_noise")
+    level = "-" if weight is None else f"{weight:.2g}"
     head = f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  "
     if rec.get("error"):
         return head + f"design failed: {rec['error']}"
@@ -157,6 +178,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the sweep, print a row per design and which levels stand +-20 %; exit status."""
     from ..control._threads import blas_threads
     from ..validation.load_robustness import load_robustness_sweep, sweep_key
+    from ..validation.scheme_controller import lqg_rule_noise
     from ..validation.semi_active_limits import passive_ride
 
     vehicle = load_vehicle(args.vehicle)
@@ -166,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.sf) and args.sf > 0):
         raise InputError(f"--sf = {args.sf}: expected a positive number")
     levels = _levels(args.levels)
+    noises = _noises(args.lqg_noise)
     schemes = _items(args.schemes, "--schemes", MECHATRONIC)
     controllers = _items(args.controllers, "--controllers", ("hinf", "lqg"))
     if args.json:
@@ -179,7 +202,8 @@ def run(args: argparse.Namespace) -> int:
     t = np.arange(int(round((LEAD_IN_S + duration) * fs)) + 1) / fs
     inputs = wheel_inputs(build_track(args, vehicle, t[-1]), v, t, vehicle.axle_x)
     t0 = time.perf_counter()
-    print(f"{'scheme':<22}{'ctrl':<6}{'W_act':>8}  {'front/centre/band':>17}  {'peak':>6}  "
+    print("level: W_act [1/N] for hinf, the filter's accelerometer noise [(m/s^2)^2/Hz] for lqg")
+    print(f"{'scheme':<22}{'ctrl':<6}{'level':>8}  {'front/centre/band':>17}  {'peak':>6}  "
           f"{'disk':>5}  {'its own':>8}  {'stable car-body mass factors':<44} "
           "stable suspension factors")
     print(f"{'':<36}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}  "
@@ -201,16 +225,25 @@ def run(args: argparse.Namespace) -> int:
         passive = passive_ride(vehicle, args.carbody, inputs, fs, LEAD_IN_S)
         records = load_robustness_sweep(vehicle, schemes, controllers, levels, args.carbody,
                                         inputs, fs, LEAD_IN_S, passive, args.sf,
-                                        args.speed_kmh, done, keep)
+                                        args.speed_kmh, done, keep, lqg_noises=tuple(noises))
     groups = [(f"W_act {level:.2g} /N: ", "H-infinity",
                [r for r in records if r["controller"] == "hinf" and r["level_per_n"] == level])
               for level in dict.fromkeys(levels) if "hinf" in controllers]
-    groups += [("", "LQG", [r for r in records if r["controller"] == "lqg"])] \
-        if "lqg" in controllers else []
+    groups += [(f"LQG noise {noise:.2g} (m/s^2)^2/Hz: ", "LQG",
+                [r for r in records if r["controller"] == "lqg"
+                 and r.get("lqg_measurement_noise") == noise])
+               for noise in dict.fromkeys(r.get("lqg_measurement_noise") for r in records
+                                          if r["controller"] == "lqg")]
     for head, name, at in groups:
         ok = [r for r in at if _covers(r, REQUIRED_CHANGE)]
         print(f"{head}{len(ok)} of {len(at)} {name} designs stable on their design model "
               f"over +-{100 * REQUIRED_CHANGE:.0f} % car-body mass and suspension")
+    if "lqg" in controllers:
+        noise, rule = lqg_rule_noise(vehicle, args.carbody, fs, args.speed_kmh)
+        at = rule["margins"].get(f"{noise:g}") if rule else None
+        print(f"LQG noise rule on the {args.carbody} design model: {noise:.2g} (m/s^2)^2/Hz"
+              + ("" if not at else " (disk margins there " + ", ".join(
+                  f"{s} {a:.2f}" for s, a in at.items()) + ")"))
     computed = len({sweep_key(r) for r in records} - {sweep_key(r) for r in done})
     print(f"{computed} designs computed in {time.perf_counter() - t0:.0f} s"
           + (f"; wrote {args.json}" if args.json else ""))

@@ -12,8 +12,9 @@ from ..results import write_json_atomic
 from ..vehicle import load_vehicle
 from . import load_robustness_cmd
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg, add_carbody_args,
-                     add_semi_active_design_arg, add_track_args, add_vehicle_args,
-                     build_track, positive_arg, speed_ms, track_metadata)
+                     add_lqg_noise_arg, add_semi_active_design_arg, add_track_args,
+                     add_vehicle_args, build_track, lqg_noise, positive_arg, speed_ms,
+                     track_metadata)
 
 DEFAULT_OUT = "study_ninedof"
 
@@ -40,6 +41,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--jobs", type=int, default=None,
                    help="worker processes (default: up to 2)")
     add_actuator_weight_arg(q)
+    add_lqg_noise_arg(q)
     q.add_argument("--gamma-factor", type=float, default=1.5,
                    help="H-infinity design gamma / optimal gamma (default 1.5)")
     q.add_argument("--hinf-order", type=int, default=30,
@@ -98,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
                       redesign_for_tr=not args.keep_10ms_design,
                       semi_active_lag=args.semi_active_lag, carbody=args.carbody,
                       semi_active_design=args.semi_active_design,
+                      measurement_noise=lqg_noise(args.lqg_noise),
                       hinf=HinfSettings(gamma_factor=args.gamma_factor,
                                         order=args.hinf_order or None))
     track = build_track(args, vehicle, LEAD_IN_S + duration)

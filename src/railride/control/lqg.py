@@ -66,6 +66,12 @@ from .riccati import solve_dare
 
 LQG_SENSORS = ("acc_front", "acc_centre", "acc_rear", "acc_bogie1", "acc_bogie2")
 
+#: The in-band level of the seed's H-infinity noise weight W_n (Eq. 21, 1e-4 m/s^2 per
+#: root hertz) as an accelerometer noise intensity [(m/s^2)^2/Hz]: the default of a bare
+#: :class:`LqgSettings`. The validation and the 9-DOF study choose the level by the noise
+#: rule instead (:mod:`railride.validation.lqg_noise`).
+SEED_WN_NOISE = 1e-8
+
 
 @dataclass(frozen=True)
 class LqgSettings:
@@ -79,8 +85,9 @@ class LqgSettings:
         FRA class 5 wheelset-input PSD at 1 Hz and 120 km/h (2.6e-5 m^2/Hz)
     process_noise_v : intensity of the wheelset velocity inputs [(m/s)^2/Hz]; default
         (2 pi 1 Hz)^2 times the above
-    measurement_noise : accelerometer noise intensity [(m/s^2)^2/Hz]; default (1e-4)^2,
-        the in-band level of the seed's noise weight W_n (Eq. 21)
+    measurement_noise : accelerometer noise intensity the filter is designed for
+        [(m/s^2)^2/Hz]; default :data:`SEED_WN_NOISE` (the validation and the study use
+        the noise rule's level, :mod:`railride.validation.lqg_noise`)
     lag_in_regulator : LQR on the model with the device lags as states (else the seed's
         Eq. 10 form, force acting directly, with the cross term)
     lag_in_estimator : Kalman filter on the model with the device lags (it then knows the
@@ -91,7 +98,7 @@ class LqgSettings:
     r_force: float = 1e-4
     process_noise_z: float = 2.6e-5
     process_noise_v: float = 2.6e-5 * (2 * math.pi) ** 2
-    measurement_noise: float = 1e-8
+    measurement_noise: float = SEED_WN_NOISE
     lag_in_regulator: bool = False
     lag_in_estimator: bool = True
 

@@ -198,10 +198,38 @@ def controller_poles(ctrl: ControllerMatrices) -> tuple[int, float]:
 
 def design_disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices) -> DiskMargin:
     """:func:`disk_margin` as the stability evidence reports it on a design model: 200
-    log-spaced frequencies from 0.05 Hz to 0.9 times the Nyquist frequency."""
+    log-spaced frequencies from 0.05 Hz to 0.9 times the Nyquist frequency, resolved near
+    the loop's lightly damped poles."""
     nyquist_hz = 0.5 / ctrl.dt_s
     return disk_margin(plant, ctrl, np.logspace(math.log10(0.05),
                                                 math.log10(0.9 * nyquist_hz), 200))
+
+
+RESOLVE_STEPS = (-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0)
+"""Frequencies added around each lightly damped closed-loop pole, in half-power
+half-widths ``zeta f`` from its damped frequency."""
+RESOLVE_DAMPING = 0.1
+"""Poles with a damping ratio below this get the added frequencies (a better damped one
+is as wide as the default grid's spacing, a few per cent, or wider)."""
+BASE_POINTS = 200
+"""Log-spaced frequencies over the span at least (besides any grid given)."""
+REFINE_POINTS, REFINE_ROUNDS, REFINE_MINIMA = 24, 3, 8
+"""Each of the smallest local minima found is refined on this many points between its
+neighbours, this many rounds."""
+
+
+def _pole_frequencies(plant: DiscretePlant, ctrl: ControllerMatrices, lo: float,
+                      hi: float) -> np.ndarray:
+    """Frequencies [Hz] in [lo, hi] around every lightly damped pole of the sampled loop."""
+    lam = np.linalg.eigvals(closed_loop(plant, ctrl)[0]).astype(complex)
+    lam = lam[(np.abs(lam) > 1e-300) & (lam.imag > 0)]
+    s = np.log(lam) / plant.dt_s
+    s = s[-s.real < RESOLVE_DAMPING * np.abs(s)]
+    f0 = np.abs(s) / (2 * math.pi)
+    fd = s.imag / (2 * math.pi)
+    width = np.maximum(-s.real / (2 * math.pi), 1e-6 * f0)     # zeta f0 [Hz]
+    f = (fd[:, None] + np.asarray(RESOLVE_STEPS)[None, :] * width[:, None]).ravel()
+    return f[(f >= lo) & (f <= hi)]
 
 
 def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
@@ -210,8 +238,15 @@ def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
 
     The controller's commands feed the plant's ``cmd`` inputs with positive sign
     (``u = K y``), so the loop transfer in python-control's negative-feedback convention is
-    ``L = -K P`` at the plant input. Evaluated on 600 log-spaced frequencies from 0.05 Hz
-    to just below the Nyquist frequency.
+    ``L = -K P`` at the plant input. Evaluated on ``f_hz`` [Hz] (default 200 log-spaced
+    frequencies from 0.05 Hz to just below the Nyquist frequency, :data:`BASE_POINTS` at
+    least over the span given), on points around every lightly damped pole of the closed
+    loop within that span (:data:`RESOLVE_STEPS`), and refined around the smallest local
+    minima (:data:`REFINE_POINTS`). A grid alone misses narrow dips: on the FE-matched
+    model the active-primary LQG design at filter noise 1e-2 read 0.60 on 200 log-spaced
+    points, where 20 000 give 0.236, and the semi-active-primary one at 1e-8 read 0.17
+    where they give 0.004 (at 9.9 Hz, with no lightly damped pole near: a multi-loop
+    direction, not a resonance); tested against a dense grid.
     """
     import control as ct
 
@@ -223,7 +258,59 @@ def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
     K = ct.ss(Ak, Bk, Ck, Dk, dt) if Ak.size else ct.ss([], [], [], Dk, dt)
     L = -K * P
     if f_hz is None:
-        f_hz = np.logspace(math.log10(0.05), math.log10(0.45 / dt), 600)
-    dm, dgm, dpm = ct.disk_margins(L, 2 * math.pi * np.asarray(f_hz))
-    dgm = float(dgm)                          # python-control returns it in dB already
-    return DiskMargin(float(dm), dgm if math.isfinite(dgm) else math.inf, float(dpm))
+        f_hz = np.logspace(math.log10(0.05), math.log10(0.45 / dt), BASE_POINTS)
+    f = np.asarray(f_hz, dtype=float)
+    lo, hi = float(f.min()), float(f.max())
+    f = np.unique(np.concatenate([f, np.logspace(math.log10(lo), math.log10(hi), BASE_POINTS),
+                                  _pole_frequencies(plant, ctrl, lo, hi)]))
+    n = L.ninputs
+    balanced = ct.ss([], [], [], np.eye(n), dt).feedback(L) - 0.5 * np.eye(n)  # (S - T)/2
+
+    def response(freqs: np.ndarray) -> np.ndarray:
+        mag, phase, _ = balanced.frequency_response(2 * math.pi * freqs)
+        return np.moveaxis(np.reshape(mag * np.exp(1j * phase), (n, n, -1)), 2, 0)
+
+    m = response(f)
+    bound = 1.0 / np.linalg.svd(m, compute_uv=False)[:, 0]    # <= the margin, cheap
+    for _ in range(REFINE_ROUNDS):       # the narrow dips of a lightly damped loop
+        interior = np.r_[True, bound[1:-1] <= np.minimum(bound[:-2], bound[2:]), True]
+        minima = np.flatnonzero(interior)
+        minima = minima[np.argsort(bound[minima])][:REFINE_MINIMA]
+        local = np.concatenate([np.linspace(f[max(i - 1, 0)], f[min(i + 1, len(f) - 1)],
+                                            REFINE_POINTS) for i in minima])
+        ml = response(local)
+        f, m = np.concatenate([f, local]), np.concatenate([m, ml])
+        bound = np.concatenate([bound, 1.0 / np.linalg.svd(ml, compute_uv=False)[:, 0]])
+    alpha = _multiloop_margin(m, bound)
+    return DiskMargin(alpha, _disk_gain_db(alpha), _disk_phase_deg(alpha))
+
+
+def _multiloop_margin(m: np.ndarray, bound: np.ndarray) -> float:
+    """min over the frequencies of ``1 / mu(m)`` for one complex scalar uncertainty per
+    loop (SLICOT AB13MD's upper bound of mu, as python-control's ``disk_margins``), where
+    ``bound = 1 / sigma_max(m)`` is a lower bound of each term: the frequencies are taken
+    in increasing order of the bound, and those whose bound is not below the smallest
+    margin found cannot change it."""
+    from slycot import ab13md
+
+    n = m.shape[1]
+    best = math.inf
+    for i in np.argsort(bound):
+        if bound[i] >= best:
+            break
+        if n == 1:
+            best = min(best, float(1.0 / abs(m[i, 0, 0])))
+        else:
+            best = min(best, float(1.0 / ab13md(m[i], np.ones(n, dtype=int),
+                                                2 * np.ones(n, dtype=int))[0]))
+    return best
+
+
+def _disk_gain_db(alpha: float) -> float:
+    """Upper end of the balanced disk's gain range, ``(1 + a/2) / (1 - a/2)`` [dB]."""
+    return 20 * math.log10((1 + alpha / 2) / (1 - alpha / 2)) if alpha < 2 else math.inf
+
+
+def _disk_phase_deg(alpha: float) -> float:
+    """The balanced disk's phase range [deg]: ``2 atan(a / 2)``, 90 for a >= 2."""
+    return math.degrees(2 * math.atan(alpha / 2)) if alpha < 2 else 90.0

@@ -30,13 +30,14 @@ from ..schemes import MECHATRONIC, SCHEME_NAMES
 from ..vehicle import Vehicle
 from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, ValidationSetup,
                           build_track, design_key, design_plant, for_scheme, make_design,
-                          ninedof_carbody, run_inputs, vehicle_variant)
+                          ninedof_carbody, run_inputs, vehicle_variant, with_lqg_noise)
 from .engine import (Case, DesignFailure, DesignKey, Runner, kept_user_warnings,
                      labelled_warnings)
 
 __all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
            "ValidationRunner", "ValidationSetup", "build_track", "design_key",
            "design_plant", "for_scheme", "make_design", "ninedof_carbody", "run_fmbs_case",
+           "with_lqg_noise",
            "run_ninedof_case", "summarise", "vehicle_variant", "zero_force"]
 
 SCHEMES = SCHEME_NAMES

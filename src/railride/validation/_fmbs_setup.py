@@ -91,6 +91,9 @@ class ValidationDesign:
         of the ``"3d"`` design model (``None`` for the 9-DOF design models)
     semi_active_design : how a semi-active scheme gets its controller
         (:data:`railride.control.semi_active_design.SEMI_ACTIVE_DESIGNS`)
+    lqg_measurement_noise : the LQG Kalman filter's accelerometer noise intensity
+        [(m/s^2)^2/Hz]; ``None`` until the noise rule has chosen it
+        (:func:`with_lqg_noise`, :mod:`railride.validation.lqg_noise`)
     """
 
     track: TrackSpec
@@ -104,6 +107,7 @@ class ValidationDesign:
     carbody_formulation: str | None = None
     suspension_formulation: str | None = None
     semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
+    lqg_measurement_noise: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -138,6 +142,8 @@ class ValidationSetup:
         formulations (:class:`railride.fmbs.SolverSettings`)
     semi_active_design : how a semi-active scheme gets its controller
         (:mod:`railride.control.semi_active_design`)
+    lqg_measurement_noise : the LQG Kalman filter's accelerometer noise intensity
+        [(m/s^2)^2/Hz], ``None``: the noise rule's (:func:`with_lqg_noise` resolves it)
     """
 
     track: TrackSpec
@@ -154,6 +160,7 @@ class ValidationSetup:
     suspension_formulation: str = "connectors"
     vehicle_formulation: str = "multibody"
     semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
+    lqg_measurement_noise: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -181,7 +188,8 @@ class ValidationSetup:
             self.actuator_level_per_n, self.design_model,
             self.flexible if three_d else None, self.fmbs_step_s if three_d else None,
             self.carbody_formulation if three_d else None,
-            self.suspension_formulation if three_d else None, self.semi_active_design)
+            self.suspension_formulation if three_d else None, self.semi_active_design,
+            self.lqg_measurement_noise)
 
 
 def design_carbody(design_model: str, flexible: bool) -> str:
@@ -205,7 +213,10 @@ def design_key(vehicle: Vehicle, design: ValidationDesign, scheme: str, controll
                sf: float, fs_hz: float) -> DesignKey:
     """Key of a scheme's design: its stage's, and whether it is the full-active one (which
     the semi-active scheme shares under the ``"clipped-active"`` rule) or the semi-active
-    scheme's own (``"about-passive"``, :mod:`railride.control.semi_active_design`)."""
+    scheme's own (``"about-passive"``, :mod:`railride.control.semi_active_design`). An
+    H-infinity design does not depend on the LQG filter's noise, so its key leaves it out."""
+    if controller != "lqg":
+        design = dataclasses.replace(design, lqg_measurement_noise=None)
     return DesignKey(vehicle, stage_of(scheme), controller, float(sf),
                      float(vehicle.mechatronic.actuator_response_time), float(fs_hz), design,
                      semi_active_design_of(scheme, design.semi_active_design))
@@ -261,9 +272,11 @@ def make_design(key: DesignKey) -> ControllerMatrices:
                              level=d.actuator_level_per_n or TABLE2_LEVEL)
         ctrl = design_hinf(plant, key.sf, fs_hz, HinfWeights(track_w, act))
     elif key.controller == "lqg":
-        qz, qv = track_w.psd_at(1.0)
-        ctrl = design_lqg(plant, key.sf, fs_hz,
-                          LqgSettings(process_noise_z=qz, process_noise_v=qv))
+        if d.lqg_measurement_noise is None:
+            raise ValueError("LQG design: the noise rule has not chosen the filter's noise "
+                             "(with_lqg_noise)")
+        ctrl = design_lqg(plant, key.sf, fs_hz, dataclasses.replace(
+            lqg_track_settings(track_w), measurement_noise=d.lqg_measurement_noise))
     else:
         raise ValueError(f"unknown controller {key.controller!r}")
     reduction = getattr(plant, "reduction", None)
@@ -271,6 +284,34 @@ def make_design(key: DesignKey) -> ControllerMatrices:
         ctrl = dataclasses.replace(ctrl, info={**ctrl.info,
                                                "plant_reduction": reduction.to_dict()})
     return about_nominal_damper(ctrl, c0) if about_passive else ctrl
+
+
+def lqg_track_settings(track_w: Any) -> LqgSettings:
+    """LQG settings with the process noise of the track weights' fit (their wheelset input
+    PSDs at 1 Hz), the seed's weights and the default filter noise."""
+    qz, qv = track_w.psd_at(1.0)
+    return LqgSettings(process_noise_z=qz, process_noise_v=qv)
+
+
+def with_lqg_noise(vehicle: Vehicle, setup: ValidationSetup
+                   ) -> tuple[ValidationSetup, dict[str, Any] | None]:
+    """The setup with the LQG filter's noise chosen by the noise rule
+    (:func:`railride.validation.lqg_noise.lqg_noise_by_rule`) if it is ``None``, and the
+    rule's record (``None`` where the setup gave a level). The rule runs on the design
+    model's 9-DOF car body (for ``"3d"``: the matched one) with the process noise of the
+    design record."""
+    from .lqg_noise import lqg_noise_by_rule
+
+    if setup.lqg_measurement_noise is not None:
+        return setup, None
+    d = setup.design()
+    wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
+                       setup.fs_hz)
+    track_w = track_weights_from_inputs(wi.displacement, wi.velocity, setup.fs_hz,
+                                        d.design_speed_kmh / 3.6)
+    choice = lqg_noise_by_rule(vehicle, setup.ninedof_carbody, setup.fs_hz,
+                               lqg_track_settings(track_w), setup.semi_active_design)
+    return dataclasses.replace(setup, lqg_measurement_noise=choice.noise), choice.to_dict()
 
 
 def for_scheme(ctrl: ControllerMatrices, vehicle: Vehicle, scheme: str) -> ControllerMatrices:

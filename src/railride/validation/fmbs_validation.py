@@ -51,7 +51,7 @@ from .model_match import add_matched, model_differences
 from ._fmbs_setup import design_carbody
 from .runner import run_cases
 
-VALIDATION_TAG = "fmbs-validation-v11"
+VALIDATION_TAG = "fmbs-validation-v12"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
@@ -73,6 +73,10 @@ class ValidationConfig:
     actuator_level_per_n : in-band level of that weight [1/N], the same for all schemes
         (default the level that reproduces the seed's Table 2 on its 9-DOF model,
         :data:`railride.control.weights.TABLE2_LEVEL`).
+    lqg_measurement_noise : accelerometer noise intensity of the LQG Kalman filter
+        [(m/s^2)^2/Hz], the same for all schemes; ``None`` (default): the noise rule's, the
+        lowest decade at which every scheme's LQG design keeps a disk margin of 0.5 on the
+        design model (:mod:`railride.validation.lqg_noise`)
     design_model : car body of the design model: ``"matched"`` (default: the simplified
         model of the same vehicle as the 3-D one, ``"fe"`` for the flexible car body with its
         FE modes up to 30 Hz and the longitudinal traction-link coupling, so spillover into
@@ -116,6 +120,7 @@ class ValidationConfig:
     fmbs_step_s: float = 1.0e-3
     actuator_f_high_hz: float = 10.0
     actuator_level_per_n: float = TABLE2_LEVEL
+    lqg_measurement_noise: float | None = None
     design_model: str = "matched"
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
@@ -141,8 +146,9 @@ class ValidationConfig:
         if self.design_model not in DESIGN_MODELS:
             raise InputError(f"design model {self.design_model!r}: expected "
                              f"{', '.join(DESIGN_MODELS)}")
-        for name in ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s",
-                     "actuator_level_per_n"):
+        names = ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s", "actuator_level_per_n")
+        for name in names + (("lqg_measurement_noise",)
+                             if self.lqg_measurement_noise is not None else ()):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise InputError(f"validation {name} = {v!r}: expected a positive number")
@@ -174,7 +180,8 @@ class ValidationConfig:
             carbody_formulation=self.carbody_formulation,
             suspension_formulation=self.suspension_formulation,
             vehicle_formulation=self.vehicle_formulation,
-            semi_active_design=self.semi_active_design)
+            semi_active_design=self.semi_active_design,
+            lqg_measurement_noise=self.lqg_measurement_noise)
 
     @classmethod
     def quick(cls, **overrides: Any) -> "ValidationConfig":
@@ -247,7 +254,7 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
     t_start = time.perf_counter()
     out = Path(out_dir)
     cfg = config
-    setup = cfg.setup(track_spec)
+    setup, lqg_rule = work.with_lqg_noise(vehicle, cfg.setup(track_spec))
     if cfg.flexible:   # build (or load) the FE modes once here, not in every worker
         from ..carbody_fe import modal_basis
 
@@ -269,6 +276,8 @@ def run_validation(vehicle: Vehicle, track_spec: dict[str, Any], config: Validat
             else:
                 ninedof_fe[c.scheme.name] = r
     result = _assemble(cfg, cases, records, ninedof)
+    result["controllers"]["lqg_measurement_noise"] = setup.lqg_measurement_noise
+    result["controllers"]["lqg_noise_rule"] = lqg_rule
     add_matched(result, ninedof_fe, matched)
     result["model_differences"] = model_differences(vehicle, cfg.flexible)
     result["formulation_check"] = check_record(cases, records)

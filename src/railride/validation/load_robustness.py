@@ -33,8 +33,11 @@ of the H-infinity force weight W_act), and reports
 
 The level of W_act sets how hard the H-infinity designs work: the seed's Table 2 is
 reproduced at :data:`railride.control.weights.TABLE2_LEVEL`; a higher level asks the
-devices for less force. ``railride study load-robustness`` runs the designs over levels and
-prints the trade-off.
+devices for less force. The LQG designs' counterpart is the accelerometer noise intensity
+their Kalman filter assumes: the lower, the more the filter trusts the sensors, and the
+less margin its loop keeps (the default is the noise rule's level,
+:mod:`railride.validation.lqg_noise`). ``railride study load-robustness`` runs the designs over levels
+and prints the trade-off.
 """
 
 from __future__ import annotations
@@ -48,6 +51,7 @@ import numpy as np
 from ..comfort.ride import RideMetrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices
 from ..control.semi_active_design import designed_loop
+from ..control.weights import TABLE2_LEVEL
 from ..control.stability import (DiskMargin, LoopStability, controller_poles,
                                  design_disk_margin, loop_stability)
 from ..errors import InputError
@@ -56,7 +60,7 @@ from ..schemes import stage_of
 from ..track import WheelInputs
 from ..vehicle import Vehicle
 from ._fmbs_setup import vehicle_variant
-from .scheme_controller import design_scheme_controller
+from .scheme_controller import design_scheme_controller, lqg_rule_noise
 from .semi_active_limits import RunFigures, run_closed_loop, run_figures
 
 STEP = 0.05
@@ -115,6 +119,8 @@ class LoadRobustness:
     scheme, controller, sf, carbody : the design (scheme, ``"hinf"``/``"lqg"``, scaling
         factor, design model's car body)
     level_per_n : in-band level of W_act [1/N] (``None`` for LQG, which has no W_act)
+    lqg_measurement_noise : the LQG filter's accelerometer noise intensity [(m/s^2)^2/Hz]
+        (``None`` for H-infinity)
     ride : :class:`railride.validation.semi_active_limits.RunFigures` of the design on its
         design model, or ``None`` (why in ``ride_failure``)
     disk_margin : balanced disk margin on the nominal design model, ``None`` if that loop
@@ -145,6 +151,7 @@ class LoadRobustness:
     ride_failure: str | None = None
     controller_unstable_poles: int = 0
     controller_max_growth_per_s: float = float("-inf")
+    lqg_measurement_noise: float | None = None
 
     def covers(self, change: float) -> bool:
         """Whether every parameter's range covers ``1 +- change``."""
@@ -154,6 +161,7 @@ class LoadRobustness:
         """Plain JSON-ready record."""
         return {"scheme": self.scheme, "controller": self.controller, "sf": self.sf,
                 "carbody": self.carbody, "level_per_n": self.level_per_n,
+                "lqg_measurement_noise": self.lqg_measurement_noise,
                 "ride": None if self.ride is None else self.ride.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
                 "ranges": {k: v.to_dict() for k, v in self.ranges.items()},
@@ -270,7 +278,8 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                     carbody: str, inputs: WheelInputs, fs_hz: float, lead_in_s: float,
                     passive: RideMetrics, sf: float = 1.0, speed_kmh: float = 120.0,
                     step: float = STEP, reach: float = REACH,
-                    parameters: tuple[str, ...] = PARAMETERS) -> LoadRobustness:
+                    parameters: tuple[str, ...] = PARAMETERS,
+                    lqg_measurement_noise: float | None = None) -> LoadRobustness:
     """Make one design and measure it on its design model (module docstring).
 
     Parameters
@@ -283,6 +292,9 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
         Design speed [km/h] (that of ``inputs``).
     level_per_n
         In-band level of the H-infinity force weight W_act [1/N] (not used by LQG).
+    lqg_measurement_noise
+        The LQG filter's accelerometer noise intensity [(m/s^2)^2/Hz] (``None``: the noise
+        rule's; not used by H-infinity).
     carbody
         Design and evaluation model's car body (``"fe"``, the validation's, or ``"beam"``).
     inputs
@@ -304,10 +316,12 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
         (:class:`railride.control.controller.DesignError`).
     """
     stage = stage_of(scheme)
-    ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
-                                    design_model=carbody, fs_hz=fs_hz,
-                                    design_speed_kmh=speed_kmh,
-                                    actuator_level_per_n=level_per_n).matrices
+    sc = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
+                                  design_model=carbody, fs_hz=fs_hz,
+                                  design_speed_kmh=speed_kmh,
+                                  actuator_level_per_n=level_per_n,
+                                  lqg_measurement_noise=lqg_measurement_noise)
+    ctrl = sc.matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     res, ride_failure = run_closed_loop(ClosedLoopCase(plant, ctrl), inputs, fs_hz,
                                         lead_in_s)
@@ -321,9 +335,11 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     margin = design_disk_margin(sampled, loop_ctrl) if nominal.stable else None
     design = {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
                                         "nominal_damping_ns_per_m") if k in ctrl.info}
+    hinf = controller == "hinf"
     return LoadRobustness(scheme, controller, float(sf), carbody,
-                          float(level_per_n) if controller == "hinf" else None, ride, margin,
-                          ranges, design, ride_failure, n_unstable, growth)
+                          float(level_per_n) if hinf else None, ride, margin,
+                          ranges, design, ride_failure, n_unstable, growth,
+                          None if hinf else sc.record["lqg_measurement_noise"])
 
 
 def record_covers(record: dict[str, Any], change: float) -> bool:
@@ -334,9 +350,10 @@ def record_covers(record: dict[str, Any], change: float) -> bool:
 
 
 def sweep_key(record: dict[str, Any]) -> tuple:
-    """What identifies a record of a sweep: scheme, controller and W_act level (none for
-    LQG)."""
-    return (record["scheme"], record["controller"], record["level_per_n"])
+    """What identifies a record of a sweep: scheme, controller, W_act level (none for LQG)
+    and LQG noise intensity (none for H-infinity)."""
+    return (record["scheme"], record["controller"], record["level_per_n"],
+            record.get("lqg_measurement_noise"))
 
 
 def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: list[str],
@@ -344,10 +361,11 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
                           fs_hz: float, lead_in_s: float, passive: RideMetrics,
                           sf: float = 1.0, speed_kmh: float = 120.0,
                           done: list[dict[str, Any]] | None = None,
-                          on_record: Callable[[list[dict[str, Any]]], None] | None = None
+                          on_record: Callable[[list[dict[str, Any]]], None] | None = None,
+                          lqg_noises: tuple[float | None, ...] = (None,)
                           ) -> list[dict[str, Any]]:
-    """:func:`load_robustness` over schemes, controllers and W_act levels (LQG once per
-    scheme: it has no W_act).
+    """:func:`load_robustness` over schemes, controllers and levels: W_act levels for
+    H-infinity, accelerometer noise intensities for LQG.
 
     Parameters
     ----------
@@ -357,6 +375,10 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
         Mechatronic schemes; ``"hinf"`` and/or ``"lqg"`` (repeats are dropped).
     levels_per_n
         W_act levels [1/N] of the H-infinity designs (repeats are dropped).
+    lqg_noises
+        Noise intensities [(m/s^2)^2/Hz] of the LQG designs (``None``: the noise rule's
+        level, :func:`railride.validation.scheme_controller.lqg_rule_noise`; repeats are
+        dropped).
     done
         Records of an earlier run of the same sweep; those found again are kept, not
         recomputed.
@@ -376,18 +398,25 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
     known = {sweep_key(r): r for r in (done or [])}
     out: list[dict[str, Any]] = []
     levels = list(dict.fromkeys(float(x) for x in levels_per_n))
+    noises = list(dict.fromkeys(
+        float(lqg_rule_noise(vehicle, carbody, fs_hz, speed_kmh)[0] if x is None else x)
+        for x in lqg_noises)) if "lqg" in controllers else []
     for scheme in dict.fromkeys(schemes):
         for controller in dict.fromkeys(controllers):
-            for level in (levels if controller == "hinf" else levels[:1]):
-                key = (scheme, controller, level if controller == "hinf" else None)
+            hinf = controller == "hinf"
+            for level, noise in ([(x, None) for x in levels] if hinf else
+                                 [(None, x) for x in noises]):
+                key = (scheme, controller, level, noise)
                 rec = known.get(key)
                 if rec is None:
                     try:
-                        rec = load_robustness(vehicle, scheme, controller, level, carbody,
-                                              inputs, fs_hz, lead_in_s, passive, sf,
-                                              speed_kmh).to_dict()
+                        rec = load_robustness(
+                            vehicle, scheme, controller, TABLE2_LEVEL if level is None else level,
+                            carbody, inputs, fs_hz, lead_in_s, passive, sf, speed_kmh,
+                            lqg_measurement_noise=noise).to_dict()
                     except RailrideError as exc:
                         rec = {"scheme": key[0], "controller": key[1], "level_per_n": key[2],
+                               "lqg_measurement_noise": key[3],
                                "error": str(exc).splitlines()[0], "ride": None,
                                "disk_margin": None, "ranges": {}}
                     rec["versions"] = package_versions()

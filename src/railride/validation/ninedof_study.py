@@ -34,7 +34,7 @@ from __future__ import annotations
 import hashlib
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +51,7 @@ from ..vehicle import Vehicle
 from . import _study_work as work
 from ._study_report import summary_json  # noqa: F401 (the --json summary, imported from here)
 from .engine import Case, CaseStore, DesignKey, make_options
+from .lqg_noise import lqg_noise_by_rule
 from .runner import run_cases
 
 STUDY_TAG = "railride-ninedof-study-v3"
@@ -80,7 +81,10 @@ class StudyConfig:
         design and only the device changes
     actuator_weight : H-infinity force weight (calibrated level, see module docstring)
     hinf : H-infinity synthesis settings (gamma rule, order)
-    measurement_noise : LQG accelerometer noise intensity [(m/s^2)^2/Hz]
+    measurement_noise : LQG accelerometer noise intensity [(m/s^2)^2/Hz]; ``None``
+        (default): the noise rule's on the study's car body, the lowest decade at which
+        every scheme's LQG design keeps a disk margin of 0.5
+        (:mod:`railride.validation.lqg_noise`; 1e-8 on the built-in car's beam model)
     semi_active_lag : ``"coefficient"`` (default: the valve lags, ``F = c v_rel`` never
         pushes) or ``"force"`` (the seed's Eq. 9 read literally: the clipped force lags and
         can push briefly; for reproducing Table 2), see
@@ -105,7 +109,7 @@ class StudyConfig:
     redesign_for_tr: bool = True
     actuator_weight: ActuatorWeight = field(default_factory=ActuatorWeight)
     hinf: HinfSettings = field(default_factory=HinfSettings)
-    measurement_noise: float = 1e-8
+    measurement_noise: float | None = None
     semi_active_lag: str = "coefficient"
     carbody: str = "beam"
     semi_active_design: str = "clipped-active"
@@ -207,8 +211,13 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
     track_w = track_weights_from_inputs(wi.displacement, wi.velocity, cfg.fs_hz, v)
     weights = HinfWeights(track_w, cfg.actuator_weight)
     qz, qv = track_w.psd_at(1.0)
-    lqg = LqgSettings(process_noise_z=qz, process_noise_v=qv,
-                      measurement_noise=cfg.measurement_noise)
+    lqg, lqg_rule = LqgSettings(process_noise_z=qz, process_noise_v=qv), None
+    noise = cfg.measurement_noise
+    if noise is None:            # the noise rule on the study's own design model
+        choice = lqg_noise_by_rule(vehicle, cfg.carbody, cfg.fs_hz, lqg,
+                                   cfg.semi_active_design)
+        noise, lqg_rule = choice.noise, choice.to_dict()
+    lqg = replace(lqg, measurement_noise=float(noise))
     setup = work.StudySetup(_fingerprint(irregularity), cfg.speed_kmh, cfg.duration_s,
                             cfg.lead_in_s, cfg.fs_hz, cfg.semi_active_lag,
                             work.StudyDesign(lqg, cfg.hinf, weights, cfg.carbody,
@@ -231,7 +240,7 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
         "study": STUDY_TAG, "vehicle": vehicle.name, "vehicle_source": vehicle.source,
         "track": track_spec or {"source": irregularity.source},
         "track_fingerprint": setup.track, "config": _jsonable(asdict(cfg)),
-        "lqg": asdict(lqg), "cases_computed": n_computed, "cases_total": len(specs),
+        "lqg": asdict(lqg), "lqg_noise_rule": lqg_rule, "cases_computed": n_computed, "cases_total": len(specs),
         "wall_time_s": time.perf_counter() - t_start, **timing,
         "versions": package_versions(),
     }

@@ -50,6 +50,29 @@ class SchemeController:
         return {"scheme": self.scheme, **self.record}
 
 
+DESIGN_TRACK = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
+"""The validation's design record (FRA 5, seed 1, wavelengths 1-150 m)."""
+
+
+def lqg_rule_noise(vehicle: Vehicle, design_model: str = "fe",
+                   fs_hz: float = ValidationConfig.fs_hz,
+                   design_speed_kmh: float = ValidationConfig.speed_kmh,
+                   track_spec: dict[str, Any] | None = None,
+                   lead_in_s: float = ValidationConfig.lead_in_s,
+                   semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
+                   ) -> tuple[float, dict[str, Any]]:
+    """The LQG filter noise [(m/s^2)^2/Hz] the noise rule gives the validation's designs
+    (:func:`railride.validation._fmbs_setup.with_lqg_noise`) on a design model, and the
+    rule's record (margins per decade and scheme)."""
+    setup = work.ValidationSetup(
+        work.TrackSpec.from_dict(track_spec or DESIGN_TRACK), lead_in_s=float(lead_in_s),
+        fs_hz=float(fs_hz), design_speed_kmh=float(design_speed_kmh),
+        design_model=design_model,
+        semi_active_design=check_semi_active_design(semi_active_design))
+    setup, rule = work.with_lqg_noise(vehicle, setup)
+    return float(setup.lqg_measurement_noise), rule
+
+
 def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "hinf",
                              sf: float = 1.0, track_spec: dict[str, Any] | None = None,
                              design_speed_kmh: float = ValidationConfig.speed_kmh,
@@ -60,7 +83,8 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
                              actuator_level_per_n: float = TABLE2_LEVEL,
                              flexible: bool = True,
                              carbody_formulation: str = "constant-mass",
-                             semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
+                             semi_active_design: str = SEMI_ACTIVE_DESIGNS[0],
+                             lqg_measurement_noise: float | None = None
                              ) -> SchemeController:
     """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
 
@@ -70,7 +94,9 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     ``carbody_formulation`` of the run) at ``design_speed_kmh``; H-infinity's track weights
     are fitted to the wheel inputs of a 100 s record of ``track_spec`` (``{"psd", "seed",
     "band_m"}`` or ``{"file"}``, default the validation's FRA 5, seed 1, 1-150 m), LQG's
-    process noise to the same. A semi-active scheme gets its controller by the rule
+    process noise to the same, its filter to the accelerometer noise intensity
+    ``lqg_measurement_noise`` [(m/s^2)^2/Hz] (``None``: the noise rule's,
+    :mod:`railride.validation.lqg_noise`). A semi-active scheme gets its controller by the rule
     ``semi_active_design`` (:mod:`railride.control.semi_active_design`). Designs are kept
     in the process's design cache (:data:`railride.validation.engine.DESIGNS`), shared
     with :func:`run_validation`.
@@ -91,14 +117,22 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
         raise InputError(f"design model {design_model!r}: expected beam, fe, rigid or 3d")
     if not (np.isfinite(sf) and sf > 0):
         raise InputError(f"scaling factor SF = {sf!r}: expected a positive number")
-    track = track_spec or {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
-    design = work.ValidationSetup(
+    track = track_spec or DESIGN_TRACK
+    setup = work.ValidationSetup(
         work.TrackSpec.from_dict(track), lead_in_s=float(lead_in_s),
         fs_hz=float(fs_hz), flexible=bool(flexible), design_speed_kmh=float(design_speed_kmh),
         actuator_f_high_hz=float(actuator_f_high_hz),
         actuator_level_per_n=float(actuator_level_per_n), design_model=design_model,
         carbody_formulation=carbody_formulation,
-        semi_active_design=check_semi_active_design(semi_active_design)).design()
+        semi_active_design=check_semi_active_design(semi_active_design),
+        lqg_measurement_noise=lqg_measurement_noise)
+    if controller == "lqg":
+        if lqg_measurement_noise is not None and not (np.isfinite(lqg_measurement_noise)
+                                                      and lqg_measurement_noise > 0):
+            raise InputError(f"LQG noise {lqg_measurement_noise!r}: expected a positive "
+                             "number [(m/s^2)^2/Hz]")
+        setup, _ = work.with_lqg_noise(vehicle, setup)
+    design = setup.design()
     key = work.design_key(vehicle, design, scheme, controller, float(sf), float(fs_hz))
     try:
         if key not in DESIGNS:
@@ -112,6 +146,7 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
               "track": track, "design_record_s": work.DESIGN_RECORD_S,
               "actuator_f_high_hz": float(actuator_f_high_hz),
               "actuator_level_per_n": float(actuator_level_per_n),
+              "lqg_measurement_noise": setup.lqg_measurement_noise,
               "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
               "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",
                                                    "plant_reduction",

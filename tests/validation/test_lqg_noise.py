@@ -1,0 +1,104 @@
+"""The LQG noise rule: the accelerometer noise the Kalman filter is designed for.
+
+Module under test: railride.validation.lqg_noise (and its use by the validation's designs).
+
+The findings it asserts, on the built-in car at SF 1, 1 kHz, the validation's design record:
+
+* on the FE-matched 9-DOF model (the 3-D validation's design model) the rule chooses
+  1e-2 (m/s^2)^2/Hz: there both secondary designs keep a disk margin of at least 0.5,
+  which no scheme does one decade lower; the two primary designs reach it at no decade;
+  at the seed's W_n level (1e-8) the secondary designs' margins are below 0.01;
+* on the seed's beam model it keeps the seed's W_n level, 1e-8, where every margin is
+  above 0.9;
+* the rule takes the lowest decade at which the most schemes meet the target, and stops
+  once all do.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from railride.control import LqgSettings
+from railride.schemes import MECHATRONIC
+from railride.validation import lqg_noise
+from railride.validation.lqg_noise import LQG_MARGIN_TARGET, lqg_noise_by_rule
+from railride.validation.scheme_controller import design_scheme_controller, lqg_rule_noise
+from railride.vehicle import load_vehicle
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return load_vehicle()
+
+
+def test_rule_on_the_fe_matched_model_chooses_1e_minus_2(vehicle):
+    noise, rule = lqg_rule_noise(vehicle, "fe")
+    assert noise == pytest.approx(1e-2)
+    margins = rule["margins"]
+    assert list(margins) == ["1e-08", "1e-06", "0.0001", "0.01", "1"]
+    assert set(margins["0.01"]) == set(MECHATRONIC)
+    secondary = ("active-secondary", "semi-active-secondary")
+    primary = ("active-primary", "semi-active-primary")
+    assert all(margins["0.01"][s] >= LQG_MARGIN_TARGET for s in secondary)
+    assert all(a < LQG_MARGIN_TARGET for a in margins["0.0001"].values())
+    assert all(margins[d][s] < LQG_MARGIN_TARGET for d in margins for s in primary)
+    assert sorted(rule["short_of_target"]) == sorted(primary)
+    assert all(margins["1e-08"][s] < 0.01 for s in secondary)
+
+
+def test_rule_on_the_beam_model_keeps_the_seeds_level(vehicle):
+    noise, rule = lqg_rule_noise(vehicle, "beam")
+    assert noise == pytest.approx(1e-8)
+    assert min(rule["margins"]["1e-08"].values()) > 0.9
+
+
+def test_a_design_records_the_rules_noise(vehicle):
+    sc = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="beam")
+    assert sc.record["lqg_measurement_noise"] == lqg_rule_noise(vehicle, "beam")[0]
+    assert sc.matrices.info["settings"]["measurement_noise"] == sc.record["lqg_measurement_noise"]
+    given = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="beam",
+                                     lqg_measurement_noise=1e-3)
+    assert given.matrices.info["settings"]["measurement_noise"] == 1e-3
+
+
+def _patched(monkeypatch, table):
+    calls = []
+
+    def margin(vehicle, scheme, carbody, fs_hz, settings, semi_active_design, sf=1.0):
+        calls.append(settings.measurement_noise)
+        return table[settings.measurement_noise][scheme]
+    monkeypatch.setattr(lqg_noise, "lqg_margin", margin)
+    monkeypatch.setattr(lqg_noise, "_CHOICES", {})
+    return calls
+
+
+TWO = ("active-secondary", "active-primary")
+
+
+def test_rule_stops_at_the_lowest_decade_all_schemes_meet(monkeypatch, vehicle):
+    table = {1e-4: {"active-secondary": 0.7, "active-primary": 0.3},
+             1e-2: {"active-secondary": 0.6, "active-primary": 0.55},
+             1.0: {"active-secondary": 0.9, "active-primary": 0.9}}
+    calls = _patched(monkeypatch, table)
+    choice = lqg_noise_by_rule(vehicle, "beam", 1000.0, LqgSettings(), "about-passive",
+                               TWO, (1e-4, 1e-2, 1.0))
+    assert choice.noise == 1e-2 and choice.short_of_target == []
+    assert 1.0 not in calls                              # nothing past it is evaluated
+
+
+def test_rule_takes_the_lowest_decade_the_most_schemes_meet(monkeypatch, vehicle):
+    table = {1e-4: {"active-secondary": 0.2, "active-primary": 0.1},
+             1e-2: {"active-secondary": 0.6, "active-primary": 0.3},
+             1.0: {"active-secondary": 0.9, "active-primary": 0.45}}
+    _patched(monkeypatch, table)
+    choice = lqg_noise_by_rule(vehicle, "beam", 1000.0, LqgSettings(), "about-passive",
+                               TWO, (1e-4, 1e-2, 1.0))
+    assert choice.noise == 1e-2                          # 1 of 2 there and at 1.0
+    assert choice.short_of_target == ["active-primary"]
+    record = choice.to_dict()
+    assert record["margins"]["1"]["active-primary"] == 0.45 and record["noise"] == 1e-2
+    monkeypatch.setattr(lqg_noise, "_CHOICES", {})
+    none = {x: {s: 0.1 for s in TWO} for x in (1e-4, 1e-2)}
+    _patched(monkeypatch, none)
+    assert lqg_noise_by_rule(vehicle, "beam", 1000.0, LqgSettings(), "about-passive",
+                             TWO, (1e-4, 1e-2)).noise == 1e-4   # none meets: the lowest
