@@ -19,6 +19,7 @@ from __future__ import annotations
 import pytest
 
 from railride.control import LqgSettings
+from railride.errors import InputError
 from railride.schemes import MECHATRONIC
 from railride.validation import lqg_noise
 from railride.validation.lqg_noise import LQG_MARGIN_TARGET, lqg_noise_by_rule
@@ -53,12 +54,43 @@ def test_rule_on_the_beam_model_keeps_the_seeds_level(vehicle):
 
 
 def test_a_design_records_the_rules_noise(vehicle):
-    sc = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="beam")
-    assert sc.record["lqg_measurement_noise"] == lqg_rule_noise(vehicle, "beam")[0]
+    sc = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="fe")
+    assert sc.record["lqg_measurement_noise"] == pytest.approx(1e-2)     # not the default
     assert sc.matrices.info["settings"]["measurement_noise"] == sc.record["lqg_measurement_noise"]
     given = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="beam",
                                      lqg_measurement_noise=1e-3)
     assert given.matrices.info["settings"]["measurement_noise"] == 1e-3
+    for bad in (-1.0, float("nan"), "loud"):
+        with pytest.raises(InputError, match="LQG noise"):
+            design_scheme_controller(vehicle, "active-primary", "hinf", design_model="beam",
+                                     lqg_measurement_noise=bad)
+
+
+def test_resolved_margin_finds_the_dip_the_grid_misses(vehicle):
+    """The semi-active-primary LQG design at the seed's level on the FE-matched model: its
+    margin dips at 9.9 Hz, between closed-loop poles damped 18 % and 33 % (no lightly
+    damped pole near), to 0.004 on 20 000 points (benchmarks/disk_margin_resolution.py);
+    the 200-point grid reads 0.17."""
+    import math
+
+    import control as ct
+    import numpy as np
+
+    from railride.control.semi_active_design import designed_loop
+    from railride.control.stability import design_disk_margin
+
+    ctrl = design_scheme_controller(vehicle, "semi-active-primary", "lqg", design_model="fe",
+                                    lqg_measurement_noise=1e-8).matrices
+    plant, loop = designed_loop(vehicle, "primary", ctrl, "fe")
+    sampled = plant.discretise(loop.dt_s)
+    resolved = design_disk_margin(sampled, loop).alpha
+    ca, _ = sampled.rows(loop.sensor_names)
+    ak, bk, ck, dk = loop.linear_loop()
+    L = -ct.ss(ak, bk, ck, dk, loop.dt_s) * ct.ss(sampled.Ad, sampled.Bu, ca,
+                                                  np.zeros((ca.shape[0], 4)), loop.dt_s)
+    grid = np.logspace(math.log10(0.05), math.log10(450.0), 200)
+    assert resolved < 0.01
+    assert ct.disk_margins(L, 2 * math.pi * grid)[0] > 10 * resolved
 
 
 def _patched(monkeypatch, table):

@@ -140,8 +140,8 @@ def add_lqg_noise_arg(p: argparse.ArgumentParser) -> None:
     """``--lqg-noise``: the LQG Kalman filter's accelerometer noise intensity."""
     p.add_argument("--lqg-noise", default="rule", metavar="INTENSITY",
                    help="accelerometer noise intensity the LQG Kalman filter is designed for: "
-                        "rule (default: the lowest decade from 1e-8 up at which every "
-                        "scheme's LQG design keeps a disk margin of 0.5 on its design model) "
+                        "rule (default: the lowest decade from 1e-8 up at which the most "
+                        "schemes' LQG designs keep a disk margin of 0.5 on the design model) "
                         "or a number [(m/s^2)^2/Hz]")
 
 

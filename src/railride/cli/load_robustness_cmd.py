@@ -42,8 +42,8 @@ def add_parser(ssub: argparse._SubParsersAction) -> None:
                     "--seed 1 evaluates them on it), the peak device force, "
                     "the disk margin, and the car-body mass and suspension factors (5 %% "
                     "grid, up to +-30 %%) over which the loop stays stable. With LQG it "
-                    "also prints the noise rule's level: the lowest decade at which every "
-                    "scheme's LQG design has a disk margin of at least 0.5. With "
+                    "also prints the noise rule's level: the lowest decade at which the "
+                    "most schemes' LQG designs have a disk margin of at least 0.5. With "
                     "--json, an interrupted run resumes from the file.")
     add_vehicle_args(q)
     add_track_args(q, default_duration_s=60.0)
@@ -108,7 +108,8 @@ def _config(args, vehicle) -> dict:
             "grid_reach": lr.REACH, "semi_active_design": "about-passive",
             "design_track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
             "speed_kmh": args.speed_kmh, "fs_hz": args.fs_hz, "duration_s": args.duration_s,
-            "lead_in_s": LEAD_IN_S, **track_metadata(args)}
+            "lead_in_s": LEAD_IN_S, "disk_margin": "resolved (railride.control.stability)",
+            **track_metadata(args)}
 
 
 def _resumed(path: str | None, config: dict) -> list[dict]:

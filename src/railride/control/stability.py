@@ -241,12 +241,14 @@ def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
     ``L = -K P`` at the plant input. Evaluated on ``f_hz`` [Hz] (default 200 log-spaced
     frequencies from 0.05 Hz to just below the Nyquist frequency, :data:`BASE_POINTS` at
     least over the span given), on points around every lightly damped pole of the closed
-    loop within that span (:data:`RESOLVE_STEPS`), and refined around the smallest local
-    minima (:data:`REFINE_POINTS`). A grid alone misses narrow dips: on the FE-matched
-    model the active-primary LQG design at filter noise 1e-2 read 0.60 on 200 log-spaced
-    points, where 20 000 give 0.236, and the semi-active-primary one at 1e-8 read 0.17
-    where they give 0.004 (at 9.9 Hz, with no lightly damped pole near: a multi-loop
-    direction, not a resonance); tested against a dense grid.
+    loop within that span (:data:`RESOLVE_STEPS`), refined around the smallest local minima
+    of the cheap bound 1/sigma_max and then around the smallest margin
+    (:data:`REFINE_POINTS`). This is a search, not a guarantee: a dip narrower than the
+    points and away from both is still missed. A grid alone misses narrow dips: on the
+    FE-matched model the active-primary LQG design at filter noise 1e-2 read 0.60 on 200
+    log-spaced points, where 20 000 give 0.236, and the semi-active-primary one at 1e-8
+    read 0.17 where they give 0.004 (at 9.9 Hz, with no lightly damped pole near; python
+    benchmarks/disk_margin_resolution.py); tested against a dense scan.
     """
     import control as ct
 
@@ -272,38 +274,55 @@ def disk_margin(plant: DiscretePlant, ctrl: ControllerMatrices,
 
     m = response(f)
     bound = 1.0 / np.linalg.svd(m, compute_uv=False)[:, 0]    # <= the margin, cheap
+
+    def with_points(local: np.ndarray):
+        ml = response(local)
+        ff = np.concatenate([f, local])
+        mm = np.concatenate([m, ml])
+        bb = np.concatenate([bound, 1.0 / np.linalg.svd(ml, compute_uv=False)[:, 0]])
+        ff, keep = np.unique(ff, return_index=True)          # sorted by frequency
+        return ff, mm[keep], bb[keep]
+
+    def around(i: int) -> np.ndarray:
+        return np.linspace(f[max(i - 1, 0)], f[min(i + 1, len(f) - 1)], REFINE_POINTS)
+
     for _ in range(REFINE_ROUNDS):       # the narrow dips of a lightly damped loop
         interior = np.r_[True, bound[1:-1] <= np.minimum(bound[:-2], bound[2:]), True]
         minima = np.flatnonzero(interior)
         minima = minima[np.argsort(bound[minima])][:REFINE_MINIMA]
-        local = np.concatenate([np.linspace(f[max(i - 1, 0)], f[min(i + 1, len(f) - 1)],
-                                            REFINE_POINTS) for i in minima])
-        ml = response(local)
-        f, m = np.concatenate([f, local]), np.concatenate([m, ml])
-        bound = np.concatenate([bound, 1.0 / np.linalg.svd(ml, compute_uv=False)[:, 0]])
-    alpha = _multiloop_margin(m, bound)
+        f, m, bound = with_points(np.concatenate([around(i) for i in minima]))
+    alpha, at = _multiloop_margin(m, bound)
+    for _ in range(REFINE_ROUNDS):       # and around the smallest value of the margin itself
+        f_at = f[at]
+        f, m, bound = with_points(around(at))
+        alpha, at = _multiloop_margin(m, bound)
+        if f[at] == f_at:
+            break
     return DiskMargin(alpha, _disk_gain_db(alpha), _disk_phase_deg(alpha))
 
 
-def _multiloop_margin(m: np.ndarray, bound: np.ndarray) -> float:
+def _multiloop_margin(m: np.ndarray, bound: np.ndarray) -> tuple[float, int]:
     """min over the frequencies of ``1 / mu(m)`` for one complex scalar uncertainty per
-    loop (SLICOT AB13MD's upper bound of mu, as python-control's ``disk_margins``), where
-    ``bound = 1 / sigma_max(m)`` is a lower bound of each term: the frequencies are taken
-    in increasing order of the bound, and those whose bound is not below the smallest
-    margin found cannot change it."""
+    loop (SLICOT AB13MD's upper bound of mu, as python-control's ``disk_margins``), and
+    the index where it is reached. ``bound = 1 / sigma_max(m)`` is a lower bound of each
+    term (mu <= sigma_max for any block structure): the frequencies are taken in
+    increasing order of the bound, and those whose bound is not below the smallest margin
+    found cannot change it."""
     from slycot import ab13md
 
     n = m.shape[1]
-    best = math.inf
+    best, at = math.inf, int(np.argmin(bound))
     for i in np.argsort(bound):
         if bound[i] >= best:
             break
         if n == 1:
-            best = min(best, float(1.0 / abs(m[i, 0, 0])))
+            value = float(1.0 / abs(m[i, 0, 0]))
         else:
-            best = min(best, float(1.0 / ab13md(m[i], np.ones(n, dtype=int),
-                                                2 * np.ones(n, dtype=int))[0]))
-    return best
+            value = float(1.0 / ab13md(m[i], np.ones(n, dtype=int),
+                                       2 * np.ones(n, dtype=int))[0])
+        if value < best:
+            best, at = value, int(i)
+    return best, at
 
 
 def _disk_gain_db(alpha: float) -> float:
@@ -312,5 +331,5 @@ def _disk_gain_db(alpha: float) -> float:
 
 
 def _disk_phase_deg(alpha: float) -> float:
-    """The balanced disk's phase range [deg]: ``2 atan(a / 2)``, 90 for a >= 2."""
-    return math.degrees(2 * math.atan(alpha / 2)) if alpha < 2 else 90.0
+    """The balanced disk's phase range [deg]: ``2 atan(a / 2)`` (as python-control's)."""
+    return math.degrees(2 * math.atan(alpha / 2))

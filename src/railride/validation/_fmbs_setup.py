@@ -25,7 +25,7 @@ from ..control.weights import TABLE2_LEVEL
 from ..schemes import stage_of
 from ..track import Irregularity, WheelInputs, load_track_csv, wheel_inputs
 from ..vehicle import Vehicle
-from .engine import DesignKey
+from .engine import DesignKey, vehicle_id
 
 DESIGN_RECORD_S = 100.0    # track record the H-inf track weights are fitted to (as the study)
 
@@ -304,6 +304,9 @@ def with_lqg_noise(vehicle: Vehicle, setup: ValidationSetup
 
     if setup.lqg_measurement_noise is not None:
         return setup, None
+    key = (vehicle_id(vehicle), setup)
+    if key in _RULED:
+        return _RULED[key]
     d = setup.design()
     wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
                        setup.fs_hz)
@@ -311,7 +314,14 @@ def with_lqg_noise(vehicle: Vehicle, setup: ValidationSetup
                                         d.design_speed_kmh / 3.6)
     choice = lqg_noise_by_rule(vehicle, setup.ninedof_carbody, setup.fs_hz,
                                lqg_track_settings(track_w), setup.semi_active_design)
-    return dataclasses.replace(setup, lqg_measurement_noise=choice.noise), choice.to_dict()
+    _RULED[key] = (dataclasses.replace(setup, lqg_measurement_noise=choice.noise),
+                   choice.to_dict())
+    return _RULED[key]
+
+
+_RULED: dict[tuple, tuple[ValidationSetup, dict[str, Any]]] = {}
+""":func:`with_lqg_noise`'s answers in this process (the design record need not be
+rebuilt for every design)."""
 
 
 def for_scheme(ctrl: ControllerMatrices, vehicle: Vehicle, scheme: str) -> ControllerMatrices:

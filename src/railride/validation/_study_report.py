@@ -205,6 +205,6 @@ def summary_json(result: dict[str, Any]) -> dict[str, Any]:
                   for c in result["cases"]],
         "response_time": [{"scheme": r["scheme"], "tr_ms": float(r["tr_ms"]),
                            "rms_wk": two(r["rms_wk"])} for r in result["response_time"]],
-        "metadata": {k: meta.get(k) for k in ("study", "vehicle", "track", "config",
-                                              "versions", "wall_time_s")},
+        "metadata": {k: meta.get(k) for k in ("study", "vehicle", "track", "config", "lqg",
+                                              "lqg_noise_rule", "versions", "wall_time_s")},
     }

@@ -29,6 +29,8 @@ finished case is stored under ``<out>/cases`` so an interrupted run resumes.
 
 from __future__ import annotations
 
+import dataclasses
+
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -75,8 +77,9 @@ class ValidationConfig:
         :data:`railride.control.weights.TABLE2_LEVEL`).
     lqg_measurement_noise : accelerometer noise intensity of the LQG Kalman filter
         [(m/s^2)^2/Hz], the same for all schemes; ``None`` (default): the noise rule's, the
-        lowest decade at which every scheme's LQG design keeps a disk margin of 0.5 on the
-        design model (:mod:`railride.validation.lqg_noise`)
+        lowest decade at which the most schemes' LQG designs keep a disk margin of 0.5 on
+        the design model (for ``"3d"``: on the matched 9-DOF model;
+        :mod:`railride.validation.lqg_noise`)
     design_model : car body of the design model: ``"matched"`` (default: the simplified
         model of the same vehicle as the 3-D one, ``"fe"`` for the flexible car body with its
         FE modes up to 30 Hz and the longitudinal traction-link coupling, so spillover into
@@ -199,12 +202,14 @@ def _cases(cfg: ValidationConfig, vehicle: Vehicle,
     """The validation's cases: 3-D runs (speed sweep, controller off, robustness), then the
     9-DOF runs (beam model at every speed, the FE-matched one at the design speed)."""
     design = setup.design()
+    without_lqg = dataclasses.replace(setup, lqg_measurement_noise=None)
 
     def case(kind: str, scheme: str, controller: str | None, sf: float | None,
              speed: float, variant: Variant | None = None, **options: Any) -> Case:
         key = (work.design_key(vehicle, design, scheme, controller, sf, cfg.fs_hz)
                if controller in ("hinf", "lqg") and scheme != "passive" else None)
-        return Case(VALIDATION_TAG, kind, vehicle, scheme_of(scheme), setup, controller, sf,
+        shared = setup if controller == "lqg" else without_lqg   # only LQG runs depend on it
+        return Case(VALIDATION_TAG, kind, vehicle, scheme_of(scheme), shared, controller, sf,
                     speed, variant=variant, design=key, options=make_options(**options))
 
     speeds = sorted(set(cfg.speeds_kmh) | {cfg.speed_kmh})

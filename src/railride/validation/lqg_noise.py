@@ -27,7 +27,8 @@ of its linear demand loop as designed (the valve itself only dissipates).
 the built-in car (tested): the FE-matched model (the 3-D validation's design model) gets
 1e-2, where the two secondary designs keep 0.60-0.63 and the two primary ones, which reach
 the target at no decade, 0.24-0.40; the beam model keeps the seed's 1e-8, where all four
-keep 0.98-1.40.
+keep 0.98-1.40. For the ``"3d"`` design model the rule is judged on the matched 9-DOF
+model.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ from .engine import vehicle_id
 #: Decades of accelerometer noise intensity [(m/s^2)^2/Hz] the rule chooses from, from the
 #: in-band level of the seed's W_n upward.
 LQG_NOISE_DECADES = (1e-8, 1e-6, 1e-4, 1e-2, 1.0)
-#: Balanced disk margin the rule asks of every scheme's LQG design on its design model.
+#: Balanced disk margin the rule asks of each scheme's LQG design on its design model.
 LQG_MARGIN_TARGET = 0.5
 #: What ``--lqg-noise`` and a ``None`` noise setting stand for: the rule's level.
 RULE = "rule"
@@ -148,8 +149,8 @@ def lqg_noise_by_rule(vehicle: Vehicle, carbody: str, fs_hz: float, base: LqgSet
         How the semi-active schemes get their designs
         (:data:`railride.control.semi_active_design.SEMI_ACTIVE_DESIGNS`).
     schemes, decades, target
-        The schemes that must all meet the target, the levels tried in order [(m/s^2)^2/Hz]
-        and the margin asked for.
+        The schemes whose designs are counted, the levels tried (in increasing order)
+        [(m/s^2)^2/Hz] and the margin asked for.
 
     Returns
     -------
@@ -161,7 +162,7 @@ def lqg_noise_by_rule(vehicle: Vehicle, carbody: str, fs_hz: float, base: LqgSet
     if key in _CHOICES:
         return _CHOICES[key]
     margins: dict[float, dict[str, float]] = {}
-    for noise in decades:
+    for noise in sorted(decades):
         settings = dataclasses.replace(base, measurement_noise=float(noise))
         by_design: dict[tuple[str, str], float] = {}     # a shared design counted once
         for s in schemes:

@@ -83,7 +83,7 @@ class StudyConfig:
     hinf : H-infinity synthesis settings (gamma rule, order)
     measurement_noise : LQG accelerometer noise intensity [(m/s^2)^2/Hz]; ``None``
         (default): the noise rule's on the study's car body, the lowest decade at which
-        every scheme's LQG design keeps a disk margin of 0.5
+        the most schemes' LQG designs keep a disk margin of 0.5
         (:mod:`railride.validation.lqg_noise`; 1e-8 on the built-in car's beam model)
     semi_active_lag : ``"coefficient"`` (default: the valve lags, ``F = c v_rel`` never
         pushes) or ``"force"`` (the seed's Eq. 9 read literally: the clipped force lags and
@@ -122,6 +122,11 @@ class StudyConfig:
         if self.carbody not in ("beam", "fe"):
             raise InputError(f"car body {self.carbody!r}: expected beam or fe")
         check_semi_active_design(self.semi_active_design)
+        noise = self.measurement_noise
+        if noise is not None and not (isinstance(noise, (int, float)) and np.isfinite(noise)
+                                      and noise > 0):
+            raise InputError(f"LQG measurement noise {noise!r}: expected a positive number "
+                             "[(m/s^2)^2/Hz] or None (the noise rule's)")
         if self.semi_active_design == "about-passive" and self.semi_active_lag == "force":
             raise InputError("semi-active design about-passive needs the valve device "
                              "(semi-active lag coefficient): with the force lag the nominal "

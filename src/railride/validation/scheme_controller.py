@@ -9,6 +9,7 @@ input for the 3-D model, for ``railride simulate`` and the tests.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -118,6 +119,14 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     if not (np.isfinite(sf) and sf > 0):
         raise InputError(f"scaling factor SF = {sf!r}: expected a positive number")
     track = track_spec or DESIGN_TRACK
+    if lqg_measurement_noise is not None:
+        try:
+            lqg_measurement_noise = float(lqg_measurement_noise)
+        except (TypeError, ValueError):
+            lqg_measurement_noise = math.nan
+        if not (math.isfinite(lqg_measurement_noise) and lqg_measurement_noise > 0):
+            raise InputError("LQG noise: expected a positive number [(m/s^2)^2/Hz] or None "
+                             "(the noise rule's)")
     setup = work.ValidationSetup(
         work.TrackSpec.from_dict(track), lead_in_s=float(lead_in_s),
         fs_hz=float(fs_hz), flexible=bool(flexible), design_speed_kmh=float(design_speed_kmh),
@@ -127,10 +136,6 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
         semi_active_design=check_semi_active_design(semi_active_design),
         lqg_measurement_noise=lqg_measurement_noise)
     if controller == "lqg":
-        if lqg_measurement_noise is not None and not (np.isfinite(lqg_measurement_noise)
-                                                      and lqg_measurement_noise > 0):
-            raise InputError(f"LQG noise {lqg_measurement_noise!r}: expected a positive "
-                             "number [(m/s^2)^2/Hz]")
         setup, _ = work.with_lqg_noise(vehicle, setup)
     design = setup.design()
     key = work.design_key(vehicle, design, scheme, controller, float(sf), float(fs_hz))
