@@ -160,11 +160,15 @@ def test_lqg_at_the_rules_noise_stands_a_load_change(vehicle, inputs):
     assert seed_wn.ride.change_wk["centre"] > robust.ride.change_wk["centre"] - 0.1
 
 
+def _cli(out, *options: str) -> list[str]:
+    """``railride study load-robustness`` on the beam model, active secondary, 12 s."""
+    return ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
+            *options, "--duration-s", "12", "--json", str(out)]
+
+
 def test_cli_writes_resumes_extends_and_refuses_another_setup(tmp_path, capsys):
     out = tmp_path / "lr.json"
-    args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
-            "--controllers", "hinf", "--levels", "table2", "--duration-s", "12",
-            "--json", str(out)]
+    args = _cli(out, "--controllers", "hinf", "--levels", "table2")
     assert main(args) == 0
     text = capsys.readouterr().out
     assert "1 of 1 H-infinity designs stable" in text and "1 designs computed" in text
@@ -190,9 +194,7 @@ def test_cli_writes_resumes_extends_and_refuses_another_setup(tmp_path, capsys):
 
 def test_cli_sweeps_lqg_noise_levels(tmp_path, capsys):
     out = tmp_path / "lqg.json"
-    args = ["study", "load-robustness", "--carbody", "beam", "--schemes", "active-secondary",
-            "--controllers", "lqg", "--lqg-noise", "rule,1e-4", "--duration-s", "12",
-            "--json", str(out)]
+    args = _cli(out, "--controllers", "lqg", "--lqg-noise", "rule,1e-4")
     assert main(args) == 0
     text = capsys.readouterr().out
     rule = lqg_rule_noise(load_vehicle(), "beam")[0]        # 1e-8 (tests/validation/test_lqg_noise.py)

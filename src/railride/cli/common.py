@@ -126,14 +126,20 @@ def actuator_level(text: str) -> float:
 
     if text in ACTUATOR_LEVELS:
         return ACTUATOR_LEVELS[text]
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
+    value = _positive_number(text)
+    if value is None:
         raise InputError(f"--actuator-weight = {text!r}: expected "
                          f"{' or '.join(ACTUATOR_LEVELS)} or a positive number [1/N]")
     return value
+
+
+def _positive_number(text: str) -> float | None:
+    """``text`` as a finite positive number, else ``None``."""
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    return value if math.isfinite(value) and value > 0 else None
 
 
 def add_lqg_noise_arg(p: argparse.ArgumentParser) -> None:
@@ -149,11 +155,8 @@ def lqg_noise(text: str, flag: str = "--lqg-noise") -> float | None:
     """The noise intensity [(m/s^2)^2/Hz] of an ``--lqg-noise`` value (``None``: the rule)."""
     if text.strip() == "rule":
         return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
+    value = _positive_number(text)
+    if value is None:
         raise InputError(f"{flag} = {text!r}: expected rule or a positive number "
                          "[(m/s^2)^2/Hz]")
     return value

@@ -74,26 +74,26 @@ def _items(text: str, flag: str, allowed: tuple[str, ...]) -> list[str]:
     return items
 
 
-def _levels(text: str) -> list[float]:
+def _parsed_list(text: str, parse, flag: str, expected: str) -> list:
+    """Each comma-separated item of ``text`` parsed by ``parse``; one error naming the
+    whole list."""
     items = [s.strip() for s in text.split(",") if s.strip()]
     try:
         if items:
-            return [actuator_level(s) for s in items]
+            return [parse(s) for s in items]
     except InputError:
         pass
-    raise InputError(f"--levels = {text!r}: expected a comma-separated list of table2, force "
-                     "or positive numbers [1/N]")
+    raise InputError(f"{flag} = {text!r}: expected a comma-separated list of {expected}")
+
+
+def _levels(text: str) -> list[float]:
+    return _parsed_list(text, actuator_level, "--levels",
+                        "table2, force or positive numbers [1/N]")
 
 
 def _noises(text: str) -> list[float | None]:
-    items = [s for s in text.split(",") if s.strip()]
-    try:
-        if items:
-            return [lqg_noise(s) for s in items]
-    except InputError:
-        pass
-    raise InputError(f"--lqg-noise = {text!r}: expected a comma-separated list of rule or "
-                     "positive numbers [(m/s^2)^2/Hz]")
+    return _parsed_list(text, lqg_noise, "--lqg-noise",
+                        "rule or positive numbers [(m/s^2)^2/Hz]")
 
 
 def _config(args, vehicle) -> dict:

@@ -39,8 +39,7 @@ from typing import Any
 
 from ..control import ControlPlant, ControllerMatrices, LqgSettings, design_lqg
 from ..control.controller import DesignError
-from ..control.semi_active_design import (about_nominal_damper, nominal_damping,
-                                          nominal_design_vehicle, semi_active_design_of)
+from ..control.semi_active_design import nominal_design_vehicle, semi_active_design_of
 from ..control.stability import design_disk_margin, loop_stability
 from ..schemes import MECHATRONIC, stage_of
 from ..vehicle import Vehicle
@@ -51,8 +50,6 @@ from .engine import vehicle_id
 LQG_NOISE_DECADES = (1e-8, 1e-6, 1e-4, 1e-2, 1.0)
 #: Balanced disk margin the rule asks of each scheme's LQG design on its design model.
 LQG_MARGIN_TARGET = 0.5
-#: What ``--lqg-noise`` and a ``None`` noise setting stand for: the rule's level.
-RULE = "rule"
 
 
 @dataclass(frozen=True)
@@ -90,24 +87,17 @@ class LqgNoiseChoice:
 
 def stage_lqg_design(vehicle: Vehicle, scheme: str, carbody: str, sf: float, fs_hz: float,
                      settings: LqgSettings, semi_active_design: str
-                     ) -> tuple[ControlPlant, ControllerMatrices, ControllerMatrices]:
-    """A scheme's LQG design as the validation and the study make it.
-
-    Returns
-    -------
-    (design plant, design controller, scheme controller)
-        The plant the design was made on (the stage's full-active plant; for a semi-active
-        scheme under ``"about-passive"`` that of the vehicle with its nominal damper), the
-        controller of that loop, and the controller as the scheme runs it (with the nominal
-        damper's feedback for ``"about-passive"``; no clipping law attached).
-    """
+                     ) -> tuple[ControlPlant, ControllerMatrices]:
+    """A scheme's LQG design loop as the validation and the study make it: the plant the
+    design is made on (the stage's full-active plant; for a semi-active scheme under
+    ``"about-passive"`` that of the vehicle with its nominal damper) and the controller of
+    that loop (the scheme adds the nominal damper's feedback and its clipping law to it,
+    :mod:`railride.control.semi_active_design`)."""
     stage = stage_of(scheme)
     about_passive = semi_active_design_of(scheme, semi_active_design) == "semi-active"
     design_vehicle = nominal_design_vehicle(vehicle, stage) if about_passive else vehicle
     plant = ControlPlant.from_vehicle(design_vehicle, f"active-{stage}", carbody=carbody)
-    ctrl = design_lqg(plant, sf, fs_hz, settings)
-    run = about_nominal_damper(ctrl, nominal_damping(vehicle, stage)) if about_passive else ctrl
-    return plant, ctrl, run
+    return plant, design_lqg(plant, sf, fs_hz, settings)
 
 
 def lqg_margin(vehicle: Vehicle, scheme: str, carbody: str, fs_hz: float,
@@ -115,7 +105,7 @@ def lqg_margin(vehicle: Vehicle, scheme: str, carbody: str, fs_hz: float,
     """Balanced disk margin of a scheme's LQG design on the loop it was designed on (0 if
     that loop is unstable or the design is refused)."""
     try:
-        plant, ctrl, _ = stage_lqg_design(vehicle, scheme, carbody, sf, fs_hz, settings,
+        plant, ctrl = stage_lqg_design(vehicle, scheme, carbody, sf, fs_hz, settings,
                                           semi_active_design)
     except DesignError:
         return 0.0
