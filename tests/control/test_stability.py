@@ -95,13 +95,10 @@ def test_a_controller_is_counted_unstable_by_its_own_poles(with_unstable_state):
     assert controller_poles(static) == (0, float("-inf"))
 
 
-def test_disk_margin_resolves_a_narrow_dip_a_grid_misses():
-    """Two loops, oscillators at 37.3 and 52.1 Hz (damping 4 % and 5.5 %) under negative
-    displacement feedback of 60 % of their stiffness, sampled at 1 kHz with the command
-    held: the hold's delay takes nearly all the damping, and the closed loop keeps
-    resonances at 47.05 and 65.55 Hz damped 0.40 % and 0.52 %, where S - T peaks over a
-    few tenths of a hertz. The margin must be that of a dense scan there, not that of a log
-    grid that steps over the peak."""
+def _two_oscillators(gain: np.ndarray):
+    """Oscillators at 37.3 and 52.1 Hz (damping 4 % and 5.5 %) driven by one device each
+    and measured by their displacement, sampled at 1 kHz with the command held, under the
+    static feedback ``u = gain y``: (plant, controller, python-control loop L = -K P)."""
     import control as ct
     from scipy.linalg import expm
 
@@ -119,18 +116,51 @@ def test_disk_margin_resolves_a_narrow_dip_a_grid_misses():
     names = ("acc_front", "acc_rear")
     plant = DiscretePlant(DT, ad, z, z, bd, c, np.zeros((2, 0)), names)
     e = np.zeros((0, 0))
-    gain = -0.6 * np.eye(2)
     ctrl = ControllerMatrices(e, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((2, 0)),
                               gain, DT, names, ("s1", "s2"))
+    L = -ct.ss(e, np.zeros((0, 2)), np.zeros((2, 0)), gain, DT) * ct.ss(
+        ad, bd, c, np.zeros((2, 2)), DT)
+    return plant, ctrl, L
+
+
+def test_disk_margin_resolves_a_narrow_dip_a_grid_misses():
+    """Both loops under negative displacement feedback of 60 % of their stiffness: the
+    hold's delay takes nearly all the damping, and the closed loop keeps resonances at
+    47.05 and 65.55 Hz damped 0.40 % and 0.52 %, where S - T peaks over a few tenths of a
+    hertz. The margin must be that of a dense scan there, not that of a log grid that
+    steps over the peak."""
+    import control as ct
+
+    plant, ctrl, L = _two_oscillators(-0.6 * np.eye(2))
     ls = loop_stability(plant, ctrl, "test")
     assert ls.stable and ls.least_damped.damping_ratio < 0.005
     grid = np.logspace(math.log10(0.05), math.log10(450.0), 200)
     resolved = disk_margin(plant, ctrl, grid)
-    L = -ct.ss(e, np.zeros((0, 2)), np.zeros((2, 0)), gain, DT) * ct.ss(
-        ad, bd, c, np.zeros((2, 2)), DT)
     dense = np.concatenate([grid] + [np.linspace(f - 1.0, f + 1.0, 2001)
                                      for f in (47.05, 65.55)])
     exact = ct.disk_margins(L, 2 * math.pi * dense)[0]
     coarse = ct.disk_margins(L, 2 * math.pi * grid)[0]
     assert resolved.alpha == pytest.approx(exact, rel=0.02)
     assert coarse > 1.5 * exact                              # the grid alone misses it
+
+
+def test_disk_margin_of_a_coupled_loop_is_mu_not_sigma_max():
+    """Cross-coupled feedback: the loop's least damped pole (0.7 %) is near 45 Hz, where
+    the multi-loop margin 1/mu lies well above the bound 1/sigma_max. The search prunes
+    with that bound and must still return the mu margin of a dense scan."""
+    import control as ct
+
+    gain = np.array([[-0.4, 0.8], [-0.05, -0.4]])
+    plant, ctrl, L = _two_oscillators(gain)
+    ls = loop_stability(plant, ctrl, "test")
+    assert ls.stable and ls.least_damped.damping_ratio < 0.01
+    grid = np.logspace(math.log10(0.05), math.log10(450.0), 200)
+    resolved = disk_margin(plant, ctrl, grid)
+    dense = np.concatenate([grid, np.linspace(44.0, 46.0, 2001)])
+    exact = ct.disk_margins(L, 2 * math.pi * dense)[0]
+    balanced = ct.ss([], [], [], np.eye(2), DT).feedback(L) - 0.5 * np.eye(2)
+    mag, phase, _ = balanced.frequency_response(2 * math.pi * dense)
+    sigma_bound = 1.0 / np.linalg.svd(np.moveaxis(mag * np.exp(1j * phase), 2, 0),
+                                      compute_uv=False)[:, 0].max()
+    assert sigma_bound < 0.8 * exact                         # mu is well below sigma_max
+    assert resolved.alpha == pytest.approx(exact, rel=0.02)
