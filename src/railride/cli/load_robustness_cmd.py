@@ -156,7 +156,8 @@ def _range_text(r: dict) -> str:
 
 
 def _row(rec: dict) -> str:
-    weight = rec["level_per_n"] if rec["controller"] == "hinf" else rec.get("lqg_measurement_noise")
+    weight = (rec["level_per_n"] if rec["controller"] == "hinf"
+              else rec.get("lqg_measurement_noise"))
     level = "-" if weight is None else f"{weight:.2g}"
     head = f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  "
     if rec.get("error"):

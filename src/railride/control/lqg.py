@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy.linalg import expm
@@ -108,6 +109,14 @@ class LqgSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise DesignError(f"LQG setting {name} = {value!r}: expected a positive number")
+
+
+def track_fitted_settings(track_w: Any, **overrides: Any) -> LqgSettings:
+    """LQG settings whose process noise is the wheelset input PSD of the track weights'
+    fit at 1 Hz (displacement and velocity, :meth:`railride.control.weights.TrackWeights.psd_at`),
+    the seed's weights and ``overrides``."""
+    qz, qv = track_w.psd_at(1.0)
+    return LqgSettings(process_noise_z=qz, process_noise_v=qv, **overrides)
 
 
 def _van_loan(F: np.ndarray, W: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from ..control import (ActuatorWeight, ControlPlant, ControllerMatrices, HinfWeights,
-                       LqgSettings, design_hinf, design_lqg, track_weights_from_inputs)
+                       design_hinf, design_lqg, track_weights_from_inputs)
+from ..control.lqg import track_fitted_settings
 from ..control.semi_active_design import (SEMI_ACTIVE_DESIGNS, about_nominal_damper,
                                           nominal_damping, nominal_design_vehicle,
                                           semi_active_design_of)
@@ -262,10 +263,8 @@ def make_design(key: DesignKey) -> ControllerMatrices:
     if about_passive:
         c0 = nominal_damping(vehicle, key.stage)
         vehicle = nominal_design_vehicle(vehicle, key.stage)
-    wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
-                       fs_hz)
     v = d.design_speed_kmh / 3.6
-    track_w = track_weights_from_inputs(wi.displacement, wi.velocity, fs_hz, v)
+    track_w = design_track_weights(vehicle, d, fs_hz)
     plant = design_plant(vehicle, f"active-{key.stage}", d, v)
     if key.controller == "hinf":
         act = ActuatorWeight(f_high_hz=d.actuator_f_high_hz,
@@ -275,8 +274,8 @@ def make_design(key: DesignKey) -> ControllerMatrices:
         if d.lqg_measurement_noise is None:
             raise ValueError("LQG design: the noise rule has not chosen the filter's noise "
                              "(with_lqg_noise)")
-        ctrl = design_lqg(plant, key.sf, fs_hz, dataclasses.replace(
-            lqg_track_settings(track_w), measurement_noise=d.lqg_measurement_noise))
+        ctrl = design_lqg(plant, key.sf, fs_hz, track_fitted_settings(
+            track_w, measurement_noise=d.lqg_measurement_noise))
     else:
         raise ValueError(f"unknown controller {key.controller!r}")
     reduction = getattr(plant, "reduction", None)
@@ -286,11 +285,13 @@ def make_design(key: DesignKey) -> ControllerMatrices:
     return about_nominal_damper(ctrl, c0) if about_passive else ctrl
 
 
-def lqg_track_settings(track_w: Any) -> LqgSettings:
-    """LQG settings with the process noise of the track weights' fit (their wheelset input
-    PSDs at 1 Hz), the seed's weights and the default filter noise."""
-    qz, qv = track_w.psd_at(1.0)
-    return LqgSettings(process_noise_z=qz, process_noise_v=qv)
+def design_track_weights(vehicle: Vehicle, d: ValidationDesign, fs_hz: float):
+    """The track weights fitted to the wheel inputs of the design record (the design's track,
+    :data:`DESIGN_RECORD_S` after its lead-in, at its speed, sampled at ``fs_hz``)."""
+    wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
+                       fs_hz)
+    return track_weights_from_inputs(wi.displacement, wi.velocity, fs_hz,
+                                     d.design_speed_kmh / 3.6)
 
 
 def with_lqg_noise(vehicle: Vehicle, setup: ValidationSetup
@@ -307,13 +308,9 @@ def with_lqg_noise(vehicle: Vehicle, setup: ValidationSetup
     key = (vehicle_id(vehicle), setup)
     if key in _RULED:
         return _RULED[key]
-    d = setup.design()
-    wi, _ = run_inputs(d.track, d.design_speed_kmh, d.lead_in_s + DESIGN_RECORD_S, vehicle,
-                       setup.fs_hz)
-    track_w = track_weights_from_inputs(wi.displacement, wi.velocity, setup.fs_hz,
-                                        d.design_speed_kmh / 3.6)
+    track_w = design_track_weights(vehicle, setup.design(), setup.fs_hz)
     choice = lqg_noise_by_rule(vehicle, setup.ninedof_carbody, setup.fs_hz,
-                               lqg_track_settings(track_w), setup.semi_active_design)
+                               track_fitted_settings(track_w), setup.semi_active_design)
     _RULED[key] = (dataclasses.replace(setup, lqg_measurement_noise=choice.noise),
                    choice.to_dict())
     return _RULED[key]

@@ -40,7 +40,7 @@ from typing import Any
 from ..control import ControlPlant, ControllerMatrices, LqgSettings, design_lqg
 from ..control.controller import DesignError
 from ..control.semi_active_design import nominal_design_vehicle, semi_active_design_of
-from ..control.stability import design_disk_margin, loop_stability
+from ..control.stability import design_disk_margin
 from ..schemes import MECHATRONIC, stage_of
 from ..vehicle import Vehicle
 from .engine import vehicle_id
@@ -104,15 +104,12 @@ def lqg_margin(vehicle: Vehicle, scheme: str, carbody: str, fs_hz: float,
                settings: LqgSettings, semi_active_design: str, sf: float = 1.0) -> float:
     """Balanced disk margin of a scheme's LQG design on the loop it was designed on (0 if
     that loop is unstable or the design is refused)."""
-    try:
+    try:      # design_lqg refuses a loop that is unstable on this plant (DesignError)
         plant, ctrl = stage_lqg_design(vehicle, scheme, carbody, sf, fs_hz, settings,
-                                          semi_active_design)
+                                       semi_active_design)
     except DesignError:
         return 0.0
-    sampled = plant.discretise(ctrl.dt_s)
-    if not loop_stability(sampled, ctrl, "LQG noise rule", lambda v: "").stable:
-        return 0.0
-    return float(design_disk_margin(sampled, ctrl).alpha)
+    return float(design_disk_margin(plant.discretise(ctrl.dt_s), ctrl).alpha)
 
 
 _CHOICES: dict[tuple, LqgNoiseChoice] = {}

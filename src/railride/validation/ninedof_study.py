@@ -40,8 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from ..control import (ActuatorWeight, HinfSettings, HinfWeights, LqgSettings,
-                       track_weights_from_inputs)
+from ..control import ActuatorWeight, HinfSettings, HinfWeights, track_weights_from_inputs
+from ..control.lqg import track_fitted_settings
 from ..control.semi_active_design import check_semi_active_design, semi_active_design_of
 from ..errors import InputError
 from ..results import package_versions
@@ -215,8 +215,7 @@ def run_study(vehicle: Vehicle, irregularity: Irregularity, config: StudyConfig,
     w = np.vstack([wi.displacement, wi.velocity])
     track_w = track_weights_from_inputs(wi.displacement, wi.velocity, cfg.fs_hz, v)
     weights = HinfWeights(track_w, cfg.actuator_weight)
-    qz, qv = track_w.psd_at(1.0)
-    lqg, lqg_rule = LqgSettings(process_noise_z=qz, process_noise_v=qv), None
+    lqg, lqg_rule = track_fitted_settings(track_w), None
     noise = cfg.measurement_noise
     if noise is None:            # the noise rule on the study's own design model
         choice = lqg_noise_by_rule(vehicle, cfg.carbody, cfg.fs_hz, lqg,
