@@ -59,6 +59,9 @@ def test_study_files_json_and_resume(small, vehicle):
                  "rms_band_vs_sf.png", "peak_force_vs_sf.png", "response_time.png",
                  "hinf_weights.png"):
         assert (out / name).stat().st_size > 0, name
+    # the design notes name the force-weight calibration that ran (the default: Table 2)
+    assert "the Table 2 level" in (out / "summary.md").read_text()
+    assert "Fig. 14" not in (out / "summary.md").read_text()
     assert len(list((out / "cases").glob("*.json"))) == 16 + 8 + 1
     j = summary_json(res)
     assert set(j) >= {"passive", "cases", "response_time"}
@@ -144,3 +147,10 @@ def test_study_semi_active_design_rule(small, tmp_path, vehicle):
             assert c["rms_wk"] == old[key]["rms_wk"]
         if key[0] == "semi-active-secondary":
             assert old[key]["rms_wk"]["centre"] < new[key]["rms_wk"]["centre"]
+
+
+@pytest.mark.parametrize("level, words", [(1.6e-5, "Table 2"), (4e-5, "Fig. 14"),
+                                          (8e-5, "--actuator-weight")])
+def test_design_notes_name_the_force_weight_calibration(level, words):
+    from railride.validation._study_report import _actuator_level_origin
+    assert words in _actuator_level_origin(level)

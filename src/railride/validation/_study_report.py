@@ -10,6 +10,7 @@ import io
 from pathlib import Path
 from typing import Any
 
+from ..control.weights import FORCE_LEVEL, TABLE2_LEVEL
 from ..results import write_atomic, write_json_atomic
 
 QUADRANTS = ("semi-active-secondary", "active-secondary", "semi-active-primary",
@@ -95,6 +96,17 @@ def _f(x: float, nd: int = 3) -> str:
     return f"{x:.{nd}f}"
 
 
+def _actuator_level_origin(level: float) -> str:
+    """Which calibration a force-weight level [1/N] is (``control.weights``)."""
+    if abs(level - TABLE2_LEVEL) <= 1e-9 * TABLE2_LEVEL:
+        return ("the Table 2 level: the full-active designs at SF_Hinf = 1 change the Wk RMS by "
+                "the seed's Table 2 ratios")
+    if abs(level - FORCE_LEVEL) <= 1e-9 * FORCE_LEVEL:
+        return ("the force level: active-secondary peak force near 10 kN at SF_Hinf = 1, seed "
+                "Fig. 14 level 6")
+    return "set by --actuator-weight"
+
+
 def summary_markdown(result: dict[str, Any]) -> str:
     """Markdown tables: passive, reduction factors at levels 1/6/10, peak forces, Table 2."""
     meta = result.get("metadata", {})
@@ -160,8 +172,7 @@ def summary_markdown(result: dict[str, Any]) -> str:
     lines += ["", "## Design notes", "",
               f"- H-infinity force weight W_act: {w['actuator']['level']:.3g} /N in "
               f"{w['actuator']['f_low_hz']:g}-{w['actuator']['f_high_hz']:g} Hz "
-              "(calibrated: active-secondary peak force near 10 kN at SF_Hinf = 1, seed "
-              "Fig. 14 level 6).",
+              f"({_actuator_level_origin(w['actuator']['level'])}).",
               f"- Track weights fitted at the design speed: W_wd gain "
               f"{w['track']['displacement']['gain']:.3g} m/sqrt(Hz), corners "
               f"{w['track']['displacement']['corner_hz']:.3g} and "
