@@ -119,6 +119,11 @@ def test_report_splits_the_centre_at_15_hz(tiny):
     assert whole == pytest.approx(rec["rms_wk"]["centre"], rel=0.15)
     table = split_table(data)
     assert table.count("\n") == 1 + len(SCHEMES) and "3-D 15-30 Hz" in table
+    # the band column is the record's bending-band RMS, also in the summary JSON
+    band = rec["rms_band"]["centre"]
+    assert table.splitlines()[2].startswith("| passive |")
+    assert f"{band:.3f}" in table.splitlines()[2]
+    assert data["fmbs"]["passive"]["rms_band"]["centre"] == band
     assert "Wk RMS below and above 15 Hz" in (out / "index.md").read_text()
 
 
@@ -131,18 +136,21 @@ def test_split_table_cells_and_a_failed_run():
     flat = np.full_like(f, 1e-3)
 
     def rec(scale):
-        return {"psd": {"f_hz": f.tolist(), "centre": (scale * flat).tolist()}}
+        return {"psd": {"f_hz": f.tolist(), "centre": (scale * flat).tolist()},
+                "rms_band": {"centre": 0.2 * scale}}
 
     fm = {s: rec(1.0) for s in SCHEMES}
     fm["semi-active-secondary"] = rec(0.25)          # half the RMS in both bands
     fm["active-primary"] = {"failed": "SolverError: diverged"}
     table = split_table({"at_design_speed": {"fmbs": fm, "ninedof_fe": {}}})
+    assert "3-D 8.5-9.5 Hz band" in table.splitlines()[0]
     row = next(r for r in table.splitlines() if r.startswith("| semi-active-secondary"))
     cells = [c.strip() for c in row.split("|")[1:-1]]
-    assert cells[1] == cells[2] == "—"               # no matched model in this result
-    assert cells[3].endswith("(-50 %)") and cells[4].endswith("(-50 %)")
+    assert cells[1] == cells[2] == cells[3] == "—"   # no matched model in this result
+    assert cells[4].endswith("(-50 %)") and cells[5].endswith("(-50 %)")
+    assert cells[6] == "0.050 (-75 %)"               # the band RMS, a quarter of passive
     failed = next(r for r in table.splitlines() if r.startswith("| active-primary"))
-    assert failed.count("—") >= 4
+    assert failed.count("—") >= 6
 
 
 def test_rerun_resumes_without_recomputing(tiny):

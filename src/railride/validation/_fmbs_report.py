@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..comfort.ride import BAND_HZ
 from ..comfort.spectrum import rms_from_psd
 from ..results import write_atomic
 from ._fmbs_cases import SCHEMES, reduction
@@ -75,20 +76,28 @@ def _split(rec: dict | None, pos: str = "centre") -> tuple[float, float]:
             rms_from_psd(f, psd[pos], "wk", (SPLIT_HZ, f[-1])))
 
 
+def _bands(rec: dict | None, pos: str = "centre") -> tuple[float, float, float]:
+    """Wk RMS below and above :data:`SPLIT_HZ` and the bending band's RMS of ``rec``."""
+    band = ((rec or {}).get("rms_band") or {}).get(pos, math.nan)
+    return (*_split(rec, pos), float(band))
+
+
 def split_table(result: dict[str, Any]) -> str:
-    """Centre Wk RMS below and above 15 Hz (from the stored PSDs) of the FE-matched model
-    and the 3-D model, with each scheme's change against its model's passive car."""
+    """Centre Wk RMS below and above 15 Hz (from the stored PSDs) and RMS in the first
+    bending mode's band (8.5-9.5 Hz, unweighted) of the FE-matched model and the 3-D model,
+    with each scheme's change against its model's passive car."""
     at = result.get("at_design_speed", {})
     fm, fe = at.get("fmbs", {}), at.get("ninedof_fe", {})
     top = (fm.get("passive") or {}).get("psd", {}).get("f_hz", [math.nan])[-1]
     hi = f"{SPLIT_HZ:g}-{top:g} Hz" if math.isfinite(top) else f"above {SPLIT_HZ:g} Hz"
-    lines = [f"| scheme | matched 0-{SPLIT_HZ:g} Hz | matched {hi} | 3-D 0-{SPLIT_HZ:g} Hz | "
-             f"3-D {hi} |", "|---|---|---|---|---|"]
-    base = {"matched": _split(fe.get("passive")), "3-D": _split(fm.get("passive"))}
+    band = f"{BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz band"
+    lines = [f"| scheme | matched 0-{SPLIT_HZ:g} Hz | matched {hi} | matched {band} | "
+             f"3-D 0-{SPLIT_HZ:g} Hz | 3-D {hi} | 3-D {band} |", "|---|---|---|---|---|---|---|"]
+    base = {"matched": _bands(fe.get("passive")), "3-D": _bands(fm.get("passive"))}
     for s in SCHEMES:
         cells = []
         for model, rec in (("matched", fe.get(s)), ("3-D", fm.get(s))):
-            for k, x in enumerate(_split(rec)):
+            for k, x in enumerate(_bands(rec)):
                 change = reduction(x, base[model][k])
                 ch = "" if s == "passive" or not math.isfinite(change) else f" ({_pct(change)})"
                 cells.append(f"{_f(x)}{ch}")
@@ -368,9 +377,11 @@ def write_report(result: dict[str, Any], out: Path, figures: bool = True) -> Pat
             "Wk RMS [m/s²]: the baseline a mechatronic stage starts from.", "",
             _baseline_table(result), "",
             f"Car-body centre, Wk RMS below and above {SPLIT_HZ:g} Hz [m/s²] (from the "
-            "stored PSDs; the two add in quadrature to the Wk RMS up to their upper limit) "
-            "and the change against each model's passive car: what each model's scheme "
-            "does in the band the simplified model is built for and above it.", "",
+            "stored PSDs; the two add in quadrature to the Wk RMS up to their upper limit), "
+            f"the RMS in the first bending mode's band ({BAND_HZ[0]:g}-{BAND_HZ[1]:g} Hz, "
+            "unweighted, from the time record) and the change against each model's passive "
+            "car: what each model's scheme does in the band the simplified model is built "
+            "for, above it, and at the bending mode.", "",
             split_table(result), "",
             "## Lateral and overall comfort, 3-D model (EN 12299, Sperling) [m/s²]", "",
             _comfort_table(result), "",

@@ -337,6 +337,8 @@ def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
         if not rec.get("rms_wk"):
             return {"rms_wk": None, "failed": rec.get("failed")}
         out = {"rms_wk": {p: rec["rms_wk"][p] for p in POSITIONS}}
+        if rec.get("rms_band"):
+            out["rms_band"] = {p: rec["rms_band"][p] for p in POSITIONS}
         for k in ("peak_force_n", "rms_force_n", "non_dissipative_fraction", "design"):
             if k in rec:
                 out[k] = rec[k]
