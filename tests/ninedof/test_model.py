@@ -129,10 +129,13 @@ def test_exact_discretisation_matches_scipy_lsim(params):
 
 
 def test_control_force_sign_and_inputs(params):
-    # A constant secondary force pushing bodies apart lifts the car body: static response.
+    # A constant secondary force pushing bodies apart lifts the car body by F / Ks per
+    # bogie; an internal force leaves the load on the primary springs, so the bogies stay
+    # (static response; their displacement is round-off, of either sign).
     m = NineDofModel.from_parameters(params, "secondary")
     q = np.linalg.solve(m.K, m.Bu @ np.array([1000.0, 1000.0]))
-    assert q[0] > 0 and q[2] < 0
+    assert q[0] == pytest.approx(1000.0 / params.Ks, rel=1e-9)
+    assert abs(q[2]) < 1e-9 * q[0]
     m = NineDofModel.from_parameters(params, "primary")
     q = np.linalg.solve(m.K, m.Bu @ np.full(4, 1000.0))
     assert q[2] > 0
