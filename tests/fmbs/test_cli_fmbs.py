@@ -66,11 +66,24 @@ def test_eigen_json(tmp_path, capsys):
     out = tmp_path / "e.json"
     assert _run(["eigen", "--rigid", "--f-max-hz", "12", "--json", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "car-body bounce" in text and "9-DOF" in text
+    assert "car-body bounce" in text and "beside the simplified model (rigid" in text
     data = json.loads(out.read_text())
     assert {"f_hz", "zeta", "label"} <= set(data["modes_3d"][0])
-    pairs = {p["ninedof"]["label"]: p["fmbs"] for p in data["comparison"]}
-    assert pairs["car-body bounce"]["f_hz"] == pytest.approx(0.99, abs=0.05)
+    assert data["partner"] == "rigid" and data["scheme"] == "passive"
+    pairs = {p["kind"]: p for p in data["comparison"]}
+    assert pairs["bounce"]["f_3d_hz"] == pytest.approx(0.99, abs=0.05)
+    assert pairs["bounce"]["f_simplified_hz"] == pytest.approx(0.99, abs=0.05)
+
+
+def test_eigen_scheme_with_its_controller_off(capsys):
+    # the primary dampers replaced by the residual damping in both models: bogie pitch
+    # (about 10 Hz) falls from about 30 % to about 1 % damping in both
+    assert _run(["eigen", "--rigid", "--f-max-hz", "12", "--scheme", "active-primary"]) == 0
+    text = capsys.readouterr().out
+    assert "active-primary with its controller off" in text
+    row = next(r for r in text.splitlines() if r.startswith("bogie pitch "))
+    zeta_simplified, zeta_3d = (float(x) for x in row.split()[-2:])
+    assert zeta_simplified < 0.03 and zeta_3d < 0.03
 
 
 @pytest.mark.parametrize("argv,fragment", [

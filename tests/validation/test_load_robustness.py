@@ -156,8 +156,9 @@ def test_lqg_at_the_rules_noise_stands_a_load_change(vehicle, inputs):
     assert seed_wn.lqg_measurement_noise == 1e-8
     for r in seed_wn.ranges.values():
         assert r.lower > 0.95 and r.upper < 1.05, r
-    assert robust.ride.change_wk["centre"] < -0.4
-    assert seed_wn.ride.change_wk["centre"] > robust.ride.change_wk["centre"] - 0.1
+    # the robustness costs ride: the seed's level cuts the centre more, on the nominal car
+    assert robust.ride.change_wk["centre"] < -0.3
+    assert seed_wn.ride.change_wk["centre"] < robust.ride.change_wk["centre"]
 
 
 def _cli(out, *options: str) -> list[str]:

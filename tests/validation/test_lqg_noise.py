@@ -5,9 +5,10 @@ Module under test: railride.validation.lqg_noise (and its use by the validation'
 The findings it asserts, on the built-in car at SF 1, 1 kHz, the validation's design record:
 
 * on the FE-matched 9-DOF model (the 3-D validation's design model) the rule chooses
-  1e-2 (m/s^2)^2/Hz: there both secondary designs keep a disk margin of at least 0.5,
-  which no scheme does one decade lower; the two primary designs reach it at no decade;
-  at the seed's W_n level (1e-8) the secondary designs' margins are below 0.01;
+  1 (m/s^2)^2/Hz: there both secondary designs and the semi-active primary one keep a disk
+  margin of at least 0.5, one decade lower (1e-2) only the two secondary ones, below that
+  none; the active-primary design reaches it at no decade; at the seed's W_n level (1e-8)
+  the secondary designs' margins are below 0.01;
 * on the seed's beam model it keeps the seed's W_n level, 1e-8, where every margin is
   above 0.9;
 * the rule takes the lowest decade at which the most schemes meet the target, and stops
@@ -32,18 +33,21 @@ def vehicle():
     return load_vehicle()
 
 
-def test_rule_on_the_fe_matched_model_chooses_1e_minus_2(vehicle):
+def test_rule_on_the_fe_matched_model_chooses_1(vehicle):
     noise, rule = lqg_rule_noise(vehicle, "fe")
-    assert noise == pytest.approx(1e-2)
+    assert noise == pytest.approx(1.0)
     margins = rule["margins"]
     assert list(margins) == ["1e-08", "1e-06", "0.0001", "0.01", "1"]
-    assert set(margins["0.01"]) == set(MECHATRONIC)
+    assert set(margins["1"]) == set(MECHATRONIC)
     secondary = ("active-secondary", "semi-active-secondary")
-    primary = ("active-primary", "semi-active-primary")
-    assert all(margins["0.01"][s] >= LQG_MARGIN_TARGET for s in secondary)
-    assert all(a < LQG_MARGIN_TARGET for a in margins["0.0001"].values())
-    assert all(margins[d][s] < LQG_MARGIN_TARGET for d in margins for s in primary)
-    assert sorted(rule["short_of_target"]) == sorted(primary)
+
+    def meeting(decade):
+        return sorted(s for s, a in margins[decade].items() if a >= LQG_MARGIN_TARGET)
+    assert meeting("1") == sorted(secondary + ("semi-active-primary",))
+    assert meeting("0.01") == sorted(secondary)
+    assert all(not meeting(d) for d in ("1e-08", "1e-06", "0.0001"))
+    assert all(margins[d]["active-primary"] < LQG_MARGIN_TARGET for d in margins)
+    assert rule["short_of_target"] == ["active-primary"]
     assert all(margins["1e-08"][s] < 0.01 for s in secondary)
 
 
@@ -55,7 +59,7 @@ def test_rule_on_the_beam_model_keeps_the_seeds_level(vehicle):
 
 def test_a_design_records_the_rules_noise(vehicle):
     sc = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="fe")
-    assert sc.record["lqg_measurement_noise"] == pytest.approx(1e-2)     # not the default
+    assert sc.record["lqg_measurement_noise"] == pytest.approx(1.0)      # not the default
     assert sc.matrices.info["settings"]["measurement_noise"] == sc.record["lqg_measurement_noise"]
     given = design_scheme_controller(vehicle, "active-primary", "lqg", design_model="beam",
                                      lqg_measurement_noise=1e-3)
@@ -68,9 +72,8 @@ def test_a_design_records_the_rules_noise(vehicle):
 
 def test_resolved_margin_finds_the_dip_the_grid_misses(vehicle):
     """The semi-active-primary LQG design at the seed's level on the FE-matched model: its
-    margin dips at 9.9 Hz, between closed-loop poles damped 18 % and 33 % (no lightly
-    damped pole near), to 0.004 on 20 000 points (benchmarks/disk_margin_resolution.py);
-    the 200-point grid reads 0.17."""
+    margin, 0.03 on 20 000 points (benchmarks/disk_margin_resolution.py), is read well over
+    twice as large on the 200-point grid."""
     import math
 
     import control as ct
@@ -89,8 +92,8 @@ def test_resolved_margin_finds_the_dip_the_grid_misses(vehicle):
     L = -ct.ss(ak, bk, ck, dk, loop.dt_s) * ct.ss(sampled.Ad, sampled.Bu, ca,
                                                   np.zeros((ca.shape[0], 4)), loop.dt_s)
     grid = np.logspace(math.log10(0.05), math.log10(450.0), 200)
-    assert resolved < 0.01
-    assert ct.disk_margins(L, 2 * math.pi * grid)[0] > 10 * resolved
+    assert resolved < 0.035
+    assert ct.disk_margins(L, 2 * math.pi * grid)[0] > 2 * resolved
 
 
 def _patched(monkeypatch, table):

@@ -70,3 +70,21 @@ def test_beam_model_is_further_from_the_3d_car_than_the_matched_one(vehicle, fle
     beam = _db(flexible_run, _simplified(vehicle, "beam"))
     fe = _db(flexible_run, _simplified(vehicle, "fe"))
     assert beam["front"] > fe["front"] + 1.0, (beam, fe)
+
+
+@pytest.mark.parametrize("scheme", ["passive", "active-primary", "active-secondary"])
+def test_matched_model_has_the_3d_cars_pitch_plane_modes(vehicle, scheme):
+    # Same modes, with each scheme's controller off (the plant its controller is designed
+    # on): every mode of the FE-matched model up to 30 Hz has a 3-D mode of its kind within
+    # 2.5 % in frequency. Among them the bogie-longitudinal pair near 28.5 Hz, which the
+    # axle-boxes' pitch about the axle (restrained by the primary springs' shear) splits
+    # from the one near 18 Hz; the active-primary controllers destabilise it in 3-D.
+    from railride.validation.model_match import compare_modes
+
+    pairs = compare_modes(vehicle, scheme, "fe")
+    assert all(np.isfinite(p.f_3d_hz) for p in pairs), [p for p in pairs if not p.f_3d_hz > 0]
+    worst = max(pairs, key=lambda p: abs(p.frequency_error))
+    assert abs(worst.frequency_error) < 0.025, worst
+    bogie_lon = sorted(p.f_simplified_hz for p in pairs if p.kind == "bogie longitudinal")
+    assert len(bogie_lon) >= 4 and 27.5 < bogie_lon[-1] < 29.5 and 17.0 < bogie_lon[-3] < 19.0
+    assert any(p.kind == "axle-box pitch" for p in pairs)

@@ -7,7 +7,7 @@ import argparse
 import math
 
 from ..errors import InputError, SolverError
-from ..ninedof import NineDofModel, eigenmodes, parameters_from_vehicle
+from ..schemes import SCHEME_NAMES
 from ..results import package_versions, write_json_atomic
 from ..vehicle import load_vehicle
 from .common import add_vehicle_args, positive_arg, speed_ms
@@ -29,6 +29,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="with --speeds: the FE car body (slower) instead of the rigid one")
     p.add_argument("--plot", metavar="PNG", help="with --speeds: write the damping plot")
     p.add_argument("--json", metavar="OUT", help="write the modes as JSON")
+    p.add_argument("--scheme", default="passive", choices=SCHEME_NAMES,
+                   help="passive, or a mechatronic scheme with its controller off: the "
+                        "stage keeps only its residual damping in both models (the plant its "
+                        "controller is designed on)")
+    p.add_argument("--partner", default="matched", choices=("matched", "beam"),
+                   help="simplified model beside the 3-D one: the FE-matched one (rigid with "
+                        "--rigid; default) or the seed's Euler beam")
     p.set_defaults(run=run)
 
 
@@ -85,36 +92,10 @@ def run_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-# 9-DOF label -> words that the matching 3-D label contains
-_MATCH = {"car-body bounce": ("car-body bounce",), "car-body pitch": ("car-body pitch",),
-          "bogie bounce (anti-phase)": ("bogie bounce (anti-phase)",),
-          "bogie bounce (in phase)": ("bogie bounce (in phase)",),
-          "bending 1": ("1st vertical bending",), "bending 2": ("2nd vertical bending",),
-          "bending 3": ("3rd vertical bending",),
-          "bogie pitch (both bogies, uncoupled)": ("bogie pitch", "bogie 1 pitch",
-                                                   "bogie 2 pitch")}
-
-
-def match_modes(modes3, modes9):
-    """Pairs (9-DOF mode, matching 3-D mode or None), each 3-D mode used once."""
-    used: set[int] = set()
-    out = []
-    for m9 in modes9:
-        keys = _MATCH.get(m9.label, (m9.label,))
-        cand = [(abs(m3.f_hz - m9.f_hz), k) for k, m3 in enumerate(modes3)
-                if k not in used and any(key in m3.label for key in keys)]
-        if cand:
-            k = min(cand)[1]
-            used.add(k)
-            out.append((m9, modes3[k]))
-        else:
-            out.append((m9, None))
-    return out
-
-
 def run(args: argparse.Namespace) -> int:
     from ..fmbs import FmbsVehicle
     from ..fmbs.eigen import eigenmodes_3d
+    from ..validation.model_match import pair_modes, simplified_modes, vertical_plane
 
     if args.speeds is not None:
         return run_sweep(args)
@@ -123,7 +104,8 @@ def run(args: argparse.Namespace) -> int:
     vehicle = load_vehicle(args.vehicle)
     v = speed_ms(args)
     f_max = positive_arg(30.0 if args.f_max_hz is None else args.f_max_hz, "--f-max-hz", "Hz")
-    fm = FmbsVehicle(vehicle, v, flexible=not args.rigid)
+    fm = FmbsVehicle(vehicle, v, flexible=not args.rigid,
+                     stage_damping=vehicle.vertical_damping(args.scheme))
     try:
         loads = fm.static_equilibrium()
     except SolverError:
@@ -131,21 +113,26 @@ def run(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         raise SolverError(f"static equilibrium of the 3-D vehicle failed: {exc}") from None
     modes3 = eigenmodes_3d(fm, f_max_hz=f_max)
-    modes9 = [m for m in eigenmodes(NineDofModel.from_parameters(
-        parameters_from_vehicle(vehicle))) if m.f_hz <= f_max]
+    partner = "beam" if args.partner == "beam" else ("rigid" if args.rigid else "fe")
+    modes9 = simplified_modes(vehicle, args.scheme, partner, f_max)
+    pairs = pair_modes(vertical_plane(modes3), modes9)
     body = "rigid" if args.rigid else f"flexible, {fm.carbody.n_flexible_modes} FE modes"
-    print(f"Eigenmodes of the 3-D vehicle ({body}) at {args.speed_kmh:g} km/h, linearised about "
-          "the static equilibrium")
+    off = "" if args.scheme == "passive" else f", {args.scheme} with its controller off"
+    print(f"Eigenmodes of the 3-D vehicle ({body}{off}) at {args.speed_kmh:g} km/h, "
+          "linearised about the static equilibrium")
     print(f"{'f [Hz]':>8} {'zeta':>6}  mode")
     for m in modes3:
         print(f"{m.f_hz:8.3f} {m.zeta:6.3f}  {m.label}")
-    pairs = match_modes(modes3, modes9)
-    print("\nbeside the 9-DOF model:")
-    print(f"{'9-DOF mode':<38}{'f 9-DOF':>9}{'f 3-D':>9}{'zeta 9':>8}{'zeta 3D':>8}")
-    for m9, m3 in pairs:
-        f3 = f"{m3.f_hz:9.3f}" if m3 else f"{'-':>9}"
-        z3 = f"{m3.zeta:8.3f}" if m3 else f"{'-':>8}"
-        print(f"{m9.label:<38}{m9.f_hz:9.3f}{f3}{m9.zeta:8.3f}{z3}")
+    name = {"beam": "seed's beam", "fe": "FE-matched", "rigid": "rigid"}[partner]
+    print(f"\nbeside the simplified model ({name}; 3-D modes of the same kind, lateral ones "
+          "left out):")
+    print(f"{'mode':<44}{'f simpl.':>9}{'f 3-D':>9}{'diff':>8}{'zeta s.':>8}{'zeta 3D':>8}")
+    for pr in pairs:
+        has = math.isfinite(pr.f_3d_hz)
+        f3 = f"{pr.f_3d_hz:9.3f}" if has else f"{'-':>9}"
+        df = f"{100 * pr.frequency_error:+7.1f}%" if has else f"{'-':>8}"
+        z3 = f"{pr.zeta_3d:8.3f}" if has else f"{'-':>8}"
+        print(f"{pr.kind:<44}{pr.f_simplified_hz:9.3f}{f3}{df}{pr.zeta_simplified:8.3f}{z3}")
     if args.json:
         write_json_atomic(args.json, {
             "speed_kmh": args.speed_kmh, "carbody": "rigid" if args.rigid else "flexible",
@@ -154,8 +141,8 @@ def run(args: argparse.Namespace) -> int:
             "modes_3d": [dict(m.to_dict(), body_shares={b: s for b, s in m.body_shares.items()
                                                          if s >= 0.01 and math.isfinite(s)})
                          for m in modes3],
+            "scheme": args.scheme, "partner": partner,
             "modes_ninedof": [m.to_dict() for m in modes9],
-            "comparison": [{"ninedof": m9.to_dict(), "fmbs": None if m3 is None else
-                            m3.to_dict()} for m9, m3 in pairs],
+            "comparison": [pr.to_dict() for pr in pairs],
             "f_max_hz": f_max, "versions": package_versions()})
     return 0

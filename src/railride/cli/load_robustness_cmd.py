@@ -99,6 +99,7 @@ def _noises(text: str) -> list[float | None]:
 def _config(args, vehicle) -> dict:
     """What every record of one file shares (the designs' and evaluation's setup); the
     schemes, controllers and levels may grow from run to run."""
+    from ..ninedof.parameters import MATCHED_MODEL_VERSION
     from ..validation.engine import vehicle_id
 
     from ..validation import load_robustness as lr
@@ -109,6 +110,7 @@ def _config(args, vehicle) -> dict:
             "design_track": {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]},
             "speed_kmh": args.speed_kmh, "fs_hz": args.fs_hz, "duration_s": args.duration_s,
             "lead_in_s": LEAD_IN_S, "disk_margin": "resolved (railride.control.stability)",
+            "matched_model_version": MATCHED_MODEL_VERSION,
             **track_metadata(args)}
 
 

@@ -40,10 +40,13 @@ from .parameters import NineDofParameters
 RIGID_COORDINATES = ("Zc", "theta_c", "Zt1", "theta_t1", "Zt2", "theta_t2")
 RIGID_LABELS = ("car-body bounce", "car-body pitch", "bogie 1 bounce", "bogie 1 pitch",
                 "bogie 2 bounce", "bogie 2 pitch")
-LONGITUDINAL_COORDINATES = ("Xc", "Xt1", "Xt2", "Xw1", "Xw2", "Xw3", "Xw4")
+LONGITUDINAL_COORDINATES = ("Xc", "Xt1", "Xt2", "Xw1", "Xw2", "Xw3", "Xw4",
+                            "theta_ab1", "theta_ab2", "theta_ab3", "theta_ab4")
 LONGITUDINAL_LABELS = ("car-body longitudinal", "bogie 1 longitudinal", "bogie 2 longitudinal",
                        "wheelset 1 longitudinal", "wheelset 2 longitudinal",
-                       "wheelset 3 longitudinal", "wheelset 4 longitudinal")
+                       "wheelset 3 longitudinal", "wheelset 4 longitudinal",
+                       "axle-boxes 1 pitch", "axle-boxes 2 pitch", "axle-boxes 3 pitch",
+                       "axle-boxes 4 pitch")
 #: Coordinates of the seed's 9-DOF model (beam car body with three bending modes).
 COORDINATES = RIGID_COORDINATES + ("q1", "q2", "q3")
 TRACK_INPUTS = tuple(f"z_w{i}" for i in range(1, 5)) + tuple(f"dz_w{i}" for i in range(1, 5))
@@ -173,7 +176,8 @@ class NineDofModel:
         C[modal, modal] += np.diag(2 * p.bending_damping * omega * mm)
         M = np.diag([p.Mc, p.Jc + p.Mc * p.xc ** 2, p.Mt, p.Jt, p.Mt, p.Jt] + list(mm))
         if lon is not None:
-            M = np.diag(list(np.diag(M)) + [p.Mc, p.Mt, p.Mt] + [lon.wheelset_mass] * 4)
+            M = np.diag(list(np.diag(M)) + [p.Mc, p.Mt, p.Mt] + [lon.wheelset_mass] * 4
+                        + [lon.axlebox_inertia] * 4)
             k_lon, c_lon = _longitudinal_matrices(p, n)
             K, C = K + k_lon, C + c_lon
         M[0, 1] = M[1, 0] = p.Mc * p.xc  # static moment of an off-centre centre of gravity
@@ -258,9 +262,12 @@ def _longitudinal_matrices(p: NineDofParameters, n: int) -> tuple[np.ndarray, np
         g[i_x + 1 + b], g[3 + 2 * b] = 1.0, -(z - lon.z_bogie)
         return g
 
-    def wheelset(w: int) -> np.ndarray:
+    def wheelset(w: int, z_above_axle: float = 0.0) -> np.ndarray:
+        """A point of the wheelset's axle-boxes ``z_above_axle`` above the axle: the
+        axle-boxes turn about the axle (their pitch coordinate, nose-up positive)."""
         g = np.zeros(n)
         g[i_x + 3 + w] = 1.0
+        g[i_x + 7 + w] = -z_above_axle
         return g
 
     rows, k = [], []
@@ -270,14 +277,17 @@ def _longitudinal_matrices(p: NineDofParameters, n: int) -> tuple[np.ndarray, np
         rows.append(bogie(b, lon.z_air_bogie) - body(lon.z_air_body, 2 + b))
         k.append(2 * lon.k_air)
         for w in (2 * b, 2 * b + 1):
-            rows.append(wheelset(w) - bogie(b, lon.z_primary_spring))
+            rows.append(wheelset(w, lon.z_primary_spring - lon.z_rod)
+                        - bogie(b, lon.z_primary_spring))
             k.append(2 * lon.k_primary_spring)
             rows.append(wheelset(w) - bogie(b, lon.z_rod))
             k.append(2 * lon.k_rod)
     g = np.array(rows)
     K = g.T @ (np.array(k)[:, None] * g)
     C = np.zeros((n, n))
+    h = lon.z_primary_spring - lon.z_rod
     for w in range(4):
+        K[i_x + 7 + w, i_x + 7 + w] -= lon.axlebox_preload * h
         K[i_x + 3 + w, i_x + 3 + w] += lon.anchor_stiffness
         C[i_x + 3 + w, i_x + 3 + w] += lon.anchor_damping
     return K, C

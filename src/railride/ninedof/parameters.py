@@ -36,7 +36,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..vehicle import Vehicle
-from ..schemes import SCHEME_NAMES
+from ..schemes import GRAVITY, SCHEME_NAMES
 
 # Free-free Euler-Bernoulli beam: roots of cos(bL) cosh(bL) = 1 (seed Eq. 2).
 BETA_L = (4.7300, 7.8532, 10.9956)
@@ -99,7 +99,15 @@ class Longitudinal:
     frame (:data:`ANCHOR_HZ`) keeps the free longitudinal translation of the whole vehicle
     off zero frequency, as the 3-D model's eigen-analysis does.
 
-    Heights in m above rail; stiffnesses per element in N/m; mass in kg.
+    The axle-boxes turn about the axle, as in the 3-D model: one pitch coordinate per
+    wheelset (inertia ``axlebox_inertia``, both boxes), held only by the primary springs'
+    shear at ``z_primary_spring - z_rod`` above the axle (the traction rods and dampers act
+    at axle height), less the springs' static load ``axlebox_preload`` at that height (an
+    inverted pendulum: ``-F h``). Without it the boxes were held to the axle and the
+    bogie-longitudinal mode sat at 24 Hz, where the 3-D car has two, at 18 and 28.5 Hz.
+
+    Heights in m above rail; stiffnesses per element in N/m; mass in kg; inertia in kg m²;
+    force in N.
     """
 
     z_carbody: float
@@ -114,9 +122,15 @@ class Longitudinal:
     z_rod: float
     k_rod: float
     wheelset_mass: float
+    axlebox_inertia: float
+    axlebox_preload: float
     anchor_stiffness: float
     anchor_damping: float
 
+
+MATCHED_MODEL_VERSION = 2
+"""Version of the matched simplified model's equations (2: the axle-boxes' pitch about the
+axle); stores of results made on it record it, so older ones are not reused."""
 
 ANCHOR_HZ = 0.05
 """Frequency of the vehicle's longitudinal rigid-body mode on the weak track anchor [Hz]."""
@@ -129,6 +143,7 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
 
     ws, ab, sec, pri = vehicle.wheelset, vehicle.axlebox, vehicle.secondary, vehicle.primary
     m_w = ws.mass + 2 * ab.mass + ws.inertia_yy / ws.wheel_radius ** 2   # axle-boxes don't spin
+    m_sprung_below = ws.mass + 2 * ab.mass          # under the primary springs, per wheelset
     k_anchor = vehicle.total_mass * (2 * np.pi * ANCHOR_HZ) ** 2 / 4
     c_anchor = 2 * 0.7 * np.sqrt(k_anchor * vehicle.total_mass / 4)
     return Longitudinal(
@@ -141,6 +156,8 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
         z_primary_spring=ws.wheel_radius + pri.spring_height_above_axle,
         k_primary_spring=pri.spring_stiffness_x, z_rod=ws.wheel_radius,
         k_rod=pri.traction_rod_stiffness, wheelset_mass=float(m_w),
+        axlebox_inertia=2.0 * ab.inertia_yy,
+        axlebox_preload=float((vehicle.total_mass - 4 * m_sprung_below) * GRAVITY / 4),
         anchor_stiffness=float(k_anchor), anchor_damping=float(c_anchor))
 
 

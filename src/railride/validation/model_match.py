@@ -3,6 +3,10 @@ their passive spectra agree (part 1 of :mod:`railride.validation.fmbs_validation
 
 from __future__ import annotations
 
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -66,3 +70,150 @@ def model_differences(vehicle: Vehicle, flexible: bool = True) -> dict[str, Any]
             "modes_below_15hz": {"ninedof": modes(beam), "ninedof_fe": modes(fe)},
             "n_flexible_modes": {"ninedof": beam.n_bending, "ninedof_fe": fe.n_bending},
             "damping_both_models": damping}
+
+
+# -- modes of the same vehicle in both models --------------------------------------------
+
+#: Seed-beam labels -> words of the matching 3-D label (the beam names its modes itself).
+_BEAM_NAMES = {"bending 1": "1st vertical bending", "bending 2": "2nd vertical bending",
+               "bending 3": "3rd vertical bending",
+               "bogie pitch (both bogies, uncoupled)": "bogie pitch"}
+
+
+def mode_kind(label: str) -> str:
+    """What a mode is, without which body of a pair or which side it is: ``"wheelset 3
+    longitudinal"`` and ``"wheelset 1 longitudinal"`` -> ``"wheelset longitudinal"``;
+    ``"axle-box 3R pitch"`` and ``"axle-boxes 2 pitch"`` -> ``"axle-box pitch"``;
+    ``"car-body breathing (25.0 Hz FE)"`` -> ``"breathing"``; a bogie pair's phase is
+    dropped (the two models may order a degenerate pair differently)."""
+    s = _BEAM_NAMES.get(label, label).lower()
+    s = re.sub(r"\([^)]*hz fe\)", "", s)
+    s = re.sub(r"\((in phase|anti-phase)\)", "", s)
+    s = s.replace("axle-boxes", "axle-box").replace("car-body ", "")
+    s = re.sub(r"\b\d+[lr]?\b", "", s)
+    return " ".join(s.split())
+
+
+@dataclass(frozen=True)
+class ModePair:
+    """A mode of the simplified model and the 3-D mode of the same kind nearest to it.
+
+    Attributes
+    ----------
+    kind : what the mode is (:func:`mode_kind`)
+    f_simplified_hz, zeta_simplified : the simplified model's mode [Hz, -]
+    f_3d_hz, zeta_3d : the 3-D mode [Hz, -], NaN where the 3-D model has none of the kind
+    """
+
+    kind: str
+    f_simplified_hz: float
+    zeta_simplified: float
+    f_3d_hz: float
+    zeta_3d: float
+
+    @property
+    def frequency_error(self) -> float:
+        """``f_simplified / f_3d - 1`` [-] (NaN without a 3-D partner)."""
+        return self.f_simplified_hz / self.f_3d_hz - 1.0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "f_simplified_hz": self.f_simplified_hz,
+                "zeta_simplified": self.zeta_simplified, "f_3d_hz": self.f_3d_hz,
+                "zeta_3d": self.zeta_3d}
+
+
+def _family(kind: str) -> str:
+    """Modes compared with each other: the longitudinal ones of every body as one family
+    (which body carries most of a longitudinal mode's energy differs between the models
+    where bodies move together), every other kind on its own."""
+    return "longitudinal" if "longitudinal" in kind else kind
+
+
+#: A pair further apart in frequency than this ratio is no pair [-].
+MAX_PAIR_RATIO = 1.3
+
+
+def pair_modes(modes_3d: Sequence[Any], modes_simplified: Sequence[Any]) -> list[ModePair]:
+    """Each simplified-model mode with a 3-D mode of its family (:func:`_family`), each
+    3-D mode used once, the pairs chosen to minimise the summed ``|log(f / f_3d)|`` (modes
+    have ``f_hz``, ``zeta`` and ``label``); none further apart than :data:`MAX_PAIR_RATIO`."""
+    from scipy.optimize import linear_sum_assignment
+
+    simplified = sorted(modes_simplified, key=lambda mo: mo.f_hz)
+    kinds = [mode_kind(m.label) for m in simplified]
+    kinds_3d = [mode_kind(m.label) for m in modes_3d]
+    partner: dict[int, Any] = {}
+    for fam in sorted({_family(k) for k in kinds}):
+        rows = [i for i, k in enumerate(kinds) if _family(k) == fam]
+        cols = [j for j, k in enumerate(kinds_3d) if _family(k) == fam]
+        if not cols:
+            continue
+        cost = np.abs(np.log([[simplified[i].f_hz / modes_3d[j].f_hz for j in cols]
+                              for i in rows]))
+        for r, c in zip(*linear_sum_assignment(cost)):
+            if cost[r, c] <= math.log(MAX_PAIR_RATIO):
+                partner[rows[r]] = modes_3d[cols[c]]
+    out = []
+    for i, m in enumerate(simplified):
+        m3 = partner.get(i)
+        f3, z3 = (m3.f_hz, m3.zeta) if m3 is not None else (math.nan, math.nan)
+        out.append(ModePair(kinds[i], float(m.f_hz), float(m.zeta), float(f3), float(z3)))
+    return out
+
+
+def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
+                  speed_ms: float = 120 / 3.6, flexible: Any = True,
+                  f_max_hz: float = 30.0) -> list[ModePair]:
+    """Modes of the linearised 3-D vehicle and of a simplified model of it, paired.
+
+    Parameters
+    ----------
+    vehicle
+        Vehicle description.
+    scheme
+        ``passive``, or a mechatronic scheme: its stage keeps only the residual damping in
+        both models (the controller off, the plant the scheme's controller is designed on).
+    partner
+        The simplified model's car body: ``fe`` (FE-matched), ``rigid`` or ``beam``.
+    speed_ms
+        Forward speed [m/s] (the 3-D creep terms).
+    flexible
+        The 3-D car body: ``True`` (the vehicle's FE basis), a modal basis, or ``False``
+        (rigid).
+    f_max_hz
+        Highest frequency compared [Hz].
+
+    Returns
+    -------
+    list of ModePair
+        One per simplified-model mode up to ``f_max_hz``; the 3-D modes are those not
+        dominated by lateral motion (kinetic-energy share of lateral coordinates < 0.5).
+    """
+    from ..fmbs import FmbsVehicle
+    from ..fmbs.eigen import eigenmodes_3d
+
+    fm = FmbsVehicle(vehicle, speed_ms, flexible=flexible,
+                     stage_damping=vehicle.vertical_damping(scheme))
+    fm.static_equilibrium()
+    modes3 = eigenmodes_3d(fm, f_max_hz=1.1 * f_max_hz)
+    return pair_modes(vertical_plane(modes3), simplified_modes(vehicle, scheme, partner,
+                                                               f_max_hz))
+
+
+def vertical_plane(modes_3d: Sequence[Any]) -> list[Any]:
+    """The 3-D modes a vertical-plane model can have: kinetic-energy share of the lateral
+    coordinates below one half."""
+    return [m for m in modes_3d if m.lateral_share < 0.5]
+
+
+def simplified_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
+                     f_max_hz: float = 30.0) -> list[Any]:
+    """Oscillatory modes of the simplified model (car body ``partner``) of ``vehicle`` with
+    ``scheme``'s damping, from 0.1 Hz to ``f_max_hz``, without the FE modes it keeps only
+    for their vertical motion at the five points (lateral bending, torsion: the 3-D
+    eigen-analysis counts those as lateral)."""
+    from ..ninedof import NineDofModel, eigenmodes, parameters_from_vehicle
+
+    model = NineDofModel.from_parameters(parameters_from_vehicle(vehicle, scheme, partner))
+    return [m for m in eigenmodes(model) if 0.1 < m.f_hz <= f_max_hz
+            and "lateral" not in m.label and "torsion" not in m.label]
