@@ -164,3 +164,24 @@ def test_disk_margin_of_a_coupled_loop_is_mu_not_sigma_max():
                                       compute_uv=False)[:, 0].max()
     assert sigma_bound < 0.8 * exact                         # mu is well below sigma_max
     assert resolved.alpha == pytest.approx(exact, rel=0.02)
+
+
+def test_nearest_poles_name_the_loops_pole_at_a_frequency():
+    """Two sampled oscillators (2 Hz at 5 %, 7 Hz at 1 %) and a zero gain: asked near 6.5
+    and 1 Hz, the nearest poles are the 7 Hz and 2 Hz ones with their damping."""
+    from scipy.linalg import expm
+
+    from railride.control.stability import nearest_poles
+
+    blocks = []
+    for f, zeta in ((2.0, 0.05), (7.0, 0.01)):
+        w = 2 * math.pi * f
+        blocks.append(np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]]))
+    a = np.block([[blocks[0], np.zeros((2, 2))], [np.zeros((2, 2)), blocks[1]]])
+    z = np.zeros((4, 0))
+    plant = DiscretePlant(DT, expm(a * DT), z, z, np.full((4, 1), 1e-3),
+                          np.array([[1.0, 0.0, 1.0, 0.0]]), np.zeros((1, 0)), ("acc_centre",))
+    near, low = nearest_poles(plant, _gain(0.0), [6.5, 1.0])
+    assert near.f_hz == pytest.approx(7.0, rel=1e-9)
+    assert near.damping_ratio == pytest.approx(0.01, rel=1e-6)
+    assert low.f_hz == pytest.approx(2.0, rel=1e-9) and low.damping_ratio == pytest.approx(0.05)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any, Callable
 
@@ -139,15 +140,40 @@ def loop_stability(plant: DiscretePlant, ctrl: ControllerMatrices | None, model:
         Maps the plant part of an eigenvector to a name; default ``"state <i>"`` of the
         largest entry.
     """
+    s, vec = _loop_poles(plant, ctrl)
+    return _summary(s, model, _labeller(vec, plant.Ad.shape[0], label_of))
+
+
+def _loop_poles(plant: DiscretePlant, ctrl: ControllerMatrices | None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous-equivalent poles ``ln(z) / dt`` [1/s] of the sampled loop and its
+    eigenvectors."""
     if ctrl is not None and abs(plant.dt_s - ctrl.dt_s) > 1e-12:
         raise ValueError(f"plant sampled at {plant.dt_s} s, controller at {ctrl.dt_s} s")
     phi = plant.Ad if ctrl is None else closed_loop(plant, ctrl)[0]
     lam, vec = np.linalg.eig(phi)
-    n_plant = plant.Ad.shape[0]
     nonzero = np.abs(lam) > 1e-300
     s = np.full(lam.shape, -np.inf + 0j)
     s[nonzero] = np.log(lam[nonzero].astype(complex)) / plant.dt_s
-    return _summary(s, model, _labeller(vec, n_plant, label_of))
+    return s, vec
+
+
+def nearest_poles(plant: DiscretePlant, ctrl: ControllerMatrices, f_hz: Sequence[float],
+                  label_of: Callable[[np.ndarray], str] | None = None) -> tuple[Pole, ...]:
+    """For each frequency of ``f_hz`` [Hz], the oscillatory pole of ``plant`` closed by
+    ``ctrl`` nearest to it in frequency (for example the design model's counterpart of a
+    pole that grows in the 3-D loop)."""
+    s, vec = _loop_poles(plant, ctrl)
+    label = _labeller(vec, plant.Ad.shape[0], label_of)
+    cand = np.flatnonzero((s.imag > 0) & np.isfinite(s)
+                          & (np.abs(s) / (2 * math.pi) >= F_RIGID_HZ))
+    out = []
+    for f in f_hz:
+        if not cand.size:
+            break
+        j = cand[np.argmin(np.abs(np.abs(s[cand]) / (2 * math.pi) - f))]
+        out.append(_pole(s[j], label(j)))
+    return tuple(out)
 
 
 def continuous_stability(A: np.ndarray, model: str, n_plant: int | None = None,

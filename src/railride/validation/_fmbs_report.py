@@ -192,6 +192,10 @@ def _stability_cells(st: dict[str, Any] | None) -> tuple[str, str, str]:
         p = three["unstable"][0]
         poles = (f"UNSTABLE: {len(three['unstable'])} poles, {p['f_hz']:.1f} Hz "
                  f"({p['label']}) grows at {p['growth_rate_per_s']:.2g} 1/s")
+        twin = (st.get("design_model_counterparts") or [None])[0]
+        if twin:
+            poles += (f"; design model there: {twin['f_hz']:.1f} Hz, damping "
+                      f"{100 * twin['damping_ratio']:.2f} %")
     dm = st.get("disk_margin")
     margin = ("—" if not dm else f"{dm['alpha']:.2f} ({dm['gain_margin_db']:.1f} dB / "
               f"{dm['phase_margin_deg']:.0f}°)")

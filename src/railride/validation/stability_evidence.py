@@ -14,6 +14,9 @@ For one design and one vehicle (nominal or a robustness variant):
   (:func:`railride.control.stability.controller_poles`): such a loop relies on the plant
   to stabilise its controller, and the controller's states diverge whenever the loop is
   broken outside it (a failed device or sensor);
+* ``design_counterparts``: for each pole that grows in the 3-D loop, the design model's
+  closed-loop pole nearest to it in frequency (:func:`railride.control.stability.
+  nearest_poles`): how much damping the design model gave the mode the 3-D car takes away;
 * semi-active schemes: ``device_bounds``, the 3-D vehicle with every device a damper of
   constant coefficient, at ``d_min``, at ``d_max`` and at :data:`N_BOUNDS` - 2 levels
   between (geometric). The valve keeps ``F v_rel >= 0`` whatever the demand, so the device
@@ -39,7 +42,7 @@ computes them, so a cached record equals a fresh one.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -49,8 +52,9 @@ from ..control.actuators import lag_from_mechatronic
 from ..control.plant import stage_of
 from ..control.semi_active_design import (designed_loop, nominal_damper_of, with_damper,
                                           without_nominal_damper)
-from ..control.stability import (DiskMargin, LoopStability, continuous_stability,
-                                 controller_poles, design_disk_margin, loop_stability)
+from ..control.stability import (DiskMargin, LoopStability, Pole, continuous_stability,
+                                 controller_poles, design_disk_margin, loop_stability,
+                                 nearest_poles)
 from ..fmbs.linear_cache import ResultCache, array_digest, build_key
 from ..vehicle import Vehicle
 
@@ -72,6 +76,7 @@ class StabilityEvidence:
     disk_margin: DiskMargin | None
     device_bounds: dict[str, LoopStability] = field(default_factory=dict)
     controller_unstable_poles: int = 0
+    design_counterparts: tuple[Pole, ...] = ()
 
     @property
     def stable(self) -> bool:
@@ -85,7 +90,8 @@ class StabilityEvidence:
                 "design_model": self.design_model.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
                 "device_bounds": {k: v.to_dict() for k, v in self.device_bounds.items()},
-                "controller_unstable_poles": self.controller_unstable_poles}
+                "controller_unstable_poles": self.controller_unstable_poles,
+                "design_model_counterparts": [asdict(p) for p in self.design_counterparts]}
 
 
 @dataclass(frozen=True)
@@ -254,5 +260,9 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
                 damped_vehicle(None, stage, float(c), v3.lin, v3.extension_rates),
                 f"3-D linearised, devices as dampers of {float(c):g} N s/m",
                 label_of=v3.label))
+    growing = tuple(p.f_hz for p in three_d.unstable)
+    counterparts = _loop(("counterparts", growing) + dkey, lambda: nearest_poles(
+        design_plant, design_ctrl, growing, lambda v: names[int(np.argmax(np.abs(v)))])) \
+        if growing else ()
     return StabilityEvidence(three_d, v3.open_loop, design, margin, bounds,
-                             controller_poles(loop_ctrl)[0])
+                             controller_poles(loop_ctrl)[0], counterparts)
