@@ -100,6 +100,11 @@ def test_report_files_and_schema(tiny):
         assert {"d_min", "d_max"} <= set(st["device_bounds"]) and len(st["device_bounds"]) == 5
         assert st["disk_margin"]["alpha"] > 0
         assert st["stable"] == all(b["stable"] for b in st["device_bounds"].values())
+        # one design-model counterpart per pole that grows in the 3-D loop, near it
+        grows = st["three_d"]["unstable"]
+        assert len(st["design_model_counterparts"]) == len(grows)
+        for g, c in zip(grows, st["design_model_counterparts"]):
+            assert abs(c["f_hz"] - g["f_hz"]) < 0.5 * g["f_hz"]
     assert "stable (eigenvalues)" in text
 
 
@@ -206,3 +211,25 @@ def test_lateral_table_flags_runs_outside_the_validity():
     assert "| passive, 120 km/h | 9.5 | 12.0 % | 0.40 | 1.00 | valid |" in text
     assert "**OUTSIDE**: wheel lift: 1L" in text
     assert "passive, 160 km/h (sweep) | — " in text
+
+
+def test_a_finished_run_on_an_unstable_loop_is_flagged():
+    # a slow growth stays small over a short record: the run finishes, but its figures are
+    # not those of a working controller, and the report says so
+    from railride.validation._fmbs_report import growing_loop
+
+    pole = {"f_hz": 20.1, "label": "bogie 2 pitch", "growth_rate_per_s": 0.11}
+    unstable = {"stable": False, "three_d": {"unstable": [pole]}, "device_bounds": {}}
+    stable = {"stable": True, "three_d": {"unstable": []}, "device_bounds": {}}
+    valve = {"stable": False, "three_d": {"unstable": []},
+             "device_bounds": {"d_max": {"unstable": [pole]}, "d_min": {"unstable": []}}}
+    fm = {"active-primary": {"rms_wk": {}, "stability": unstable},
+          "active-secondary": {"rms_wk": {}, "stability": stable},
+          "semi-active-primary": {"rms_wk": {}, "stability": valve},
+          "semi-active-secondary": {"failed": "SolverError: diverged", "stability": unstable}}
+    result = {"at_design_speed": {"fmbs": fm}}
+    assert growing_loop(result, "active-primary") == pole
+    assert growing_loop(result, "semi-active-primary") == pole
+    assert growing_loop(result, "active-secondary") is None
+    assert growing_loop(result, "semi-active-secondary") is None      # failed: said elsewhere
+    assert growing_loop(result, "passive") is None

@@ -32,6 +32,25 @@ def _rms(rec: dict, pos: str) -> float:
     return r[pos] if r else math.nan
 
 
+def growing_loop(result: dict[str, Any], scheme: str) -> dict | None:
+    """The first growing pole of ``scheme``'s 3-D loop at the design speed when its run
+    finished although its eigenvalues say it is unstable (a slow growth stays small over a
+    short record); ``None`` otherwise."""
+    rec = result.get("at_design_speed", {}).get("fmbs", {}).get(scheme) or {}
+    st = rec.get("stability") or {}
+    if rec.get("failed") or st.get("stable") is not False:
+        return None
+    grows = (st.get("three_d") or {}).get("unstable") or []
+    if st.get("device_bounds"):   # semi-active: a constant-coefficient vehicle decides
+        grows = [p for b in st["device_bounds"].values() for p in b.get("unstable", [])]
+    return grows[0] if grows else {"f_hz": math.nan, "label": "", "growth_rate_per_s": math.nan}
+
+
+def _growing_text(p: dict) -> str:
+    return (f"3-D loop unstable by its eigenvalues: {p['f_hz']:.1f} Hz ({p['label']}) grows "
+            f"at {p['growth_rate_per_s']:.2g} 1/s; the figures are those of a growing run")
+
+
 def summary_table(result: dict[str, Any]) -> str:
     """Wk RMS of both models and the change against passive, at the design speed."""
     nd, fm = result["ninedof"], result["fmbs"]
@@ -48,6 +67,9 @@ def summary_table(result: dict[str, Any]) -> str:
         ch_f = "" if s == "passive" else _pct(reduction(f_f, _rms(fm["passive"], "front")))
         ch_c = "" if s == "passive" else _pct(reduction(f_c, _rms(fm["passive"], "centre")))
         failed = f" (failed: {fm[s]['failed']})" if fm[s].get("failed") else ""
+        grows = growing_loop(result, s)
+        if grows:
+            failed = f" ({_growing_text(grows)})"
         lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(m_f)} | {_f(m_c)} | {_f(f_f)} | "
                      f"{_f(f_c)} | {ch_f} | {ch_c} | {seed} |")
     lines.append("")
@@ -331,7 +353,9 @@ def findings(result: dict[str, Any]) -> list[str]:
     for pos in ("front", "centre"):
         rank = lambda m: [s for s in sorted(SCHEMES[1:], key=lambda s: _rms(m[s], pos))
                           if math.isfinite(_rms(m[s], pos))]
-        out.append(f"Ranking at the {pos} (best first): 3-D {', '.join(rank(fm))}; "
+        three_d = [s + (" (unstable loop)" if growing_loop(result, s) else "")
+                   for s in rank(fm)]
+        out.append(f"Ranking at the {pos} (best first): 3-D {', '.join(three_d)}; "
                    f"9-DOF {', '.join(rank(nd))}.")
     for stage, rec in result.get("residual_damping_baseline", {}).items():
         out.append(f"With the {stage} controller off (residual damping only) the 3-D car gives "
@@ -340,6 +364,11 @@ def findings(result: dict[str, Any]) -> list[str]:
     failed = [s for s in SCHEMES if fm[s].get("failed")]
     if failed:
         out.append("3-D runs that failed (solver diverged): " + ", ".join(failed) + ".")
+    growing = [s for s in SCHEMES if growing_loop(result, s)]
+    if growing:
+        out.append("3-D runs that finished on a loop their eigenvalues call unstable (their "
+                   "figures are those of a growing run, not of a working controller): "
+                   + ", ".join(growing) + ".")
     outside = [name for name, lat in _lateral_rows(result)
                if lat and lat.get("validity") and not lat["validity"]["valid"]]
     if outside:
