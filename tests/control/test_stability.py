@@ -168,10 +168,10 @@ def test_disk_margin_of_a_coupled_loop_is_mu_not_sigma_max():
 
 def test_nearest_poles_name_the_loops_pole_at_a_frequency():
     """Two sampled oscillators (2 Hz at 5 %, 7 Hz at 1 %) and a zero gain: asked near 6.5
-    and 1 Hz, the nearest poles are the 7 Hz and 2 Hz ones with their damping."""
+    and 1 Hz, the nearest poles in the complex plane are the 7 Hz and 2 Hz ones."""
     from scipy.linalg import expm
 
-    from railride.control.stability import nearest_poles
+    from railride.control.stability import Pole, nearest_poles
 
     blocks = []
     for f, zeta in ((2.0, 0.05), (7.0, 0.01)):
@@ -181,7 +181,8 @@ def test_nearest_poles_name_the_loops_pole_at_a_frequency():
     z = np.zeros((4, 0))
     plant = DiscretePlant(DT, expm(a * DT), z, z, np.full((4, 1), 1e-3),
                           np.array([[1.0, 0.0, 1.0, 0.0]]), np.zeros((1, 0)), ("acc_centre",))
-    near, low = nearest_poles(plant, _gain(0.0), [6.5, 1.0])
+    asked = [Pole(6.5, -0.002, 0.08, "grows"), Pole(1.0, 0.3, -1.9, "")]
+    near, low = nearest_poles(plant, _gain(0.0), asked)
     assert near.f_hz == pytest.approx(7.0, rel=1e-9)
     assert near.damping_ratio == pytest.approx(0.01, rel=1e-6)
     assert low.f_hz == pytest.approx(2.0, rel=1e-9) and low.damping_ratio == pytest.approx(0.05)

@@ -125,9 +125,10 @@ def test_study_semi_active_design_rule(small, tmp_path, vehicle):
     passive dampers they replace; the full-active cases are the same designs as before.
 
     On the seed's beam model the seed's rule is the better one for semi-active secondary
-    (measured, centre Wk: H-inf SF 0.3 0.134 against 0.173 m/s^2, SF 3 0.185 against 0.198;
-    LQG SF 0.1 0.154 against 0.280): its full-active design does not lean on the 1 Hz
-    forces a damper cannot give, unlike the one on the FE-matched model
+    but at the highest LQG level (measured, centre Wk, seed's rule against about-passive:
+    H-inf SF 0.3 0.134 against 0.173 m/s^2, SF 3 0.185 against 0.198; LQG SF 0.1 0.152
+    against 0.278, SF 10 0.175 against 0.169): its full-active design does not lean on the
+    1 Hz forces a damper cannot give, unlike the one on the FE-matched model
     (``tests/validation/test_semi_active_rule.py``). Slow: a second small study.
     """
     _, cfg, irr, base = small
@@ -145,8 +146,11 @@ def test_study_semi_active_design_rule(small, tmp_path, vehicle):
         else:
             assert "nominal_damping_ns_per_m" not in c["design"]
             assert c["rms_wk"] == old[key]["rms_wk"]
-        if key[0] == "semi-active-secondary":
+        if key[0] == "semi-active-secondary" and key[1:] != ("lqg", 2):
             assert old[key]["rms_wk"]["centre"] < new[key]["rms_wk"]["centre"]
+        elif key[0] == "semi-active-secondary":         # within 5 % there, either way
+            assert old[key]["rms_wk"]["centre"] == pytest.approx(
+                new[key]["rms_wk"]["centre"], rel=0.05)
 
 
 @pytest.mark.parametrize("level, words", [(1.6e-5, "Table 2"), (4e-5, "Fig. 14"),

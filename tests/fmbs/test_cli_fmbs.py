@@ -92,6 +92,7 @@ def test_eigen_scheme_with_its_controller_off(capsys):
     (["simulate", "--track-psd", "fra9", "--duration-s", "1"], "fra9"),
     (["simulate", "--step-s", "0.5", "--duration-s", "1"], "solver step"),
     (["eigen", "--f-max-hz", "-1"], "--f-max-hz"),
+    (["eigen", "--speeds", "100:120:10", "--scheme", "active-primary"], "--scheme"),
 ])
 def test_user_errors_are_input_errors(argv, fragment):
     with pytest.raises(InputError, match=fragment):

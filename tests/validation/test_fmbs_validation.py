@@ -233,3 +233,5 @@ def test_a_finished_run_on_an_unstable_loop_is_flagged():
     assert growing_loop(result, "active-secondary") is None
     assert growing_loop(result, "semi-active-secondary") is None      # failed: said elsewhere
     assert growing_loop(result, "passive") is None
+    fm["active-secondary"]["stability"] = {"stable": False, "three_d": {"unstable": []}}
+    assert growing_loop(result, "active-secondary") == {}             # unstable, unnamed

@@ -76,9 +76,10 @@ def test_beam_model_is_further_from_the_3d_car_than_the_matched_one(vehicle, fle
 def test_matched_model_has_the_3d_cars_pitch_plane_modes(vehicle, scheme):
     # Same modes, with each scheme's controller off (the plant its controller is designed
     # on): every mode of the FE-matched model up to 30 Hz has a 3-D mode of its kind within
-    # 2.5 % in frequency. Among them the bogie-longitudinal pair near 28.5 Hz, which the
-    # axle-boxes' pitch about the axle (restrained by the primary springs' shear) splits
-    # from the one near 18 Hz; the active-primary controllers destabilise it in 3-D.
+    # 2.5 % in frequency. Among them the bogie-longitudinal pairs near 18 and 28.5 Hz,
+    # which the axle-boxes' pitch about the axle (held by the primary springs' shear)
+    # splits from one near 24 Hz; the active-primary loops go unstable in 3-D through
+    # these bogie modes.
     from railride.validation.model_match import compare_modes
 
     pairs = compare_modes(vehicle, scheme, "fe")

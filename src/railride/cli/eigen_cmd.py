@@ -1,4 +1,6 @@
-"""``railride eigen``: modes of the linearised 3-D vehicle beside the 9-DOF model's, or
+"""``railride eigen``: modes of the linearised 3-D vehicle beside its simplified model's
+(the FE-matched one by default, the seed's beam with ``--partner beam``; ``--scheme``: a
+mechatronic stage with its controller off in both), or
 (``--speeds START:STOP:STEP``) its linear lateral stability against speed."""
 
 from __future__ import annotations
@@ -14,8 +16,8 @@ from .common import add_vehicle_args, positive_arg, speed_ms
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("eigen", help="eigenmodes of the 3-D vehicle (Exudyn) and the 9-DOF "
-                                     "model")
+    p = sub.add_parser("eigen", help="eigenmodes of the 3-D vehicle (Exudyn) beside its "
+                                     "simplified model's")
     add_vehicle_args(p)
     p.add_argument("--speed-kmh", type=float, default=120.0,
                    help="running speed [km/h] (the creep forces depend on it)")
@@ -98,6 +100,9 @@ def run(args: argparse.Namespace) -> int:
     from ..validation.model_match import pair_modes, simplified_modes, vertical_plane
 
     if args.speeds is not None:
+        if args.scheme != "passive" or args.partner != "matched":
+            raise InputError("--scheme and --partner go without --speeds (the sweep is of "
+                             "the passive car's lateral modes)")
         return run_sweep(args)
     if args.flexible or args.plot:
         raise InputError("--flexible and --plot go with --speeds")
@@ -112,10 +117,11 @@ def run(args: argparse.Namespace) -> int:
         raise
     except RuntimeError as exc:
         raise SolverError(f"static equilibrium of the 3-D vehicle failed: {exc}") from None
-    modes3 = eigenmodes_3d(fm, f_max_hz=f_max)
+    near = eigenmodes_3d(fm, f_max_hz=1.1 * f_max)   # partners just above f_max count too
+    modes3 = [m for m in near if m.f_hz <= f_max]
     partner = "beam" if args.partner == "beam" else ("rigid" if args.rigid else "fe")
     modes9 = simplified_modes(vehicle, args.scheme, partner, f_max)
-    pairs = pair_modes(vertical_plane(modes3), modes9)
+    pairs = pair_modes(vertical_plane(near), modes9)
     body = "rigid" if args.rigid else f"flexible, {fm.carbody.n_flexible_modes} FE modes"
     off = "" if args.scheme == "passive" else f", {args.scheme} with its controller off"
     print(f"Eigenmodes of the 3-D vehicle ({body}{off}) at {args.speed_kmh:g} km/h, "

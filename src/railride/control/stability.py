@@ -158,20 +158,39 @@ def _loop_poles(plant: DiscretePlant, ctrl: ControllerMatrices | None
     return s, vec
 
 
-def nearest_poles(plant: DiscretePlant, ctrl: ControllerMatrices, f_hz: Sequence[float],
+def nearest_poles(plant: DiscretePlant, ctrl: ControllerMatrices, poles: Sequence[Pole],
                   label_of: Callable[[np.ndarray], str] | None = None) -> tuple[Pole, ...]:
-    """For each frequency of ``f_hz`` [Hz], the oscillatory pole of ``plant`` closed by
-    ``ctrl`` nearest to it in frequency (for example the design model's counterpart of a
-    pole that grows in the 3-D loop)."""
+    """The poles of ``plant`` closed by ``ctrl`` nearest to given poles of another loop.
+
+    Parameters
+    ----------
+    plant
+        Sampled plant at the controller's interval (for example the design model).
+    ctrl
+        Controller matrices.
+    poles
+        Poles of another loop (for example those that grow in the 3-D loop).
+    label_of
+        Maps the plant part of an eigenvector to a name (see :func:`loop_stability`).
+
+    Returns
+    -------
+    tuple of Pole
+        One per pole given, in its order: the pole of this loop with the upper half-plane
+        ``s`` nearest to it in the complex plane [1/s] (so frequency and growth count
+        alike); empty if this loop has no oscillatory pole.
+    """
     s, vec = _loop_poles(plant, ctrl)
     label = _labeller(vec, plant.Ad.shape[0], label_of)
-    cand = np.flatnonzero((s.imag > 0) & np.isfinite(s)
-                          & (np.abs(s) / (2 * math.pi) >= F_RIGID_HZ))
+    cand = np.flatnonzero((s.imag > 0) & np.isfinite(s))
+    if not cand.size:
+        return ()
     out = []
-    for f in f_hz:
-        if not cand.size:
-            break
-        j = cand[np.argmin(np.abs(np.abs(s[cand]) / (2 * math.pi) - f))]
+    for p in poles:
+        w = 2 * math.pi * p.f_hz
+        target = complex(p.growth_rate_per_s, math.sqrt(max(w * w - p.growth_rate_per_s ** 2,
+                                                            0.0)))
+        j = cand[int(np.argmin(np.abs(s[cand] - target)))]
         out.append(_pole(s[j], label(j)))
     return tuple(out)
 

@@ -103,11 +103,12 @@ class Longitudinal:
     wheelset (inertia ``axlebox_inertia``, both boxes), held only by the primary springs'
     shear at ``z_primary_spring - z_rod`` above the axle (the traction rods and dampers act
     at axle height), less the springs' static load ``axlebox_preload`` at that height (an
-    inverted pendulum: ``-F h``). Without it the boxes were held to the axle and the
-    bogie-longitudinal mode sat at 24 Hz, where the 3-D car has two, at 18 and 28.5 Hz.
+    inverted pendulum: ``-F h``; the mean load per wheelset, both springs, where the 3-D
+    car's lever rule loads the wheelsets slightly unequally). docs/carbody.md says what the
+    coordinate changes.
 
-    Heights in m above rail; stiffnesses per element in N/m; mass in kg; inertia in kg m²;
-    force in N.
+    Heights in m above rail; stiffnesses per element in N/m; mass in kg; inertia in kg m²
+    (per wheelset, both boxes); force in N (per wheelset, both springs).
     """
 
     z_carbody: float

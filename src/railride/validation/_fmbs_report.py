@@ -32,10 +32,16 @@ def _rms(rec: dict, pos: str) -> float:
     return r[pos] if r else math.nan
 
 
+def _fastest(poles: list[dict]) -> int:
+    """Index of the fastest-growing pole of a record's list."""
+    return max(range(len(poles)), key=lambda j: poles[j]["growth_rate_per_s"])
+
+
 def growing_loop(result: dict[str, Any], scheme: str) -> dict | None:
-    """The first growing pole of ``scheme``'s 3-D loop at the design speed when its run
-    finished although its eigenvalues say it is unstable (a slow growth stays small over a
-    short record); ``None`` otherwise."""
+    """The fastest-growing pole of ``scheme``'s 3-D vehicle at the design speed when its
+    run finished although the eigenvalues call it unstable (a slow growth stays small over
+    a short record): of the closed loop, or for a semi-active scheme of the vehicle with
+    its devices as dampers; ``{}`` if the record names none; ``None`` otherwise."""
     rec = result.get("at_design_speed", {}).get("fmbs", {}).get(scheme) or {}
     st = rec.get("stability") or {}
     if rec.get("failed") or st.get("stable") is not False:
@@ -43,12 +49,14 @@ def growing_loop(result: dict[str, Any], scheme: str) -> dict | None:
     grows = (st.get("three_d") or {}).get("unstable") or []
     if st.get("device_bounds"):   # semi-active: a constant-coefficient vehicle decides
         grows = [p for b in st["device_bounds"].values() for p in b.get("unstable", [])]
-    return grows[0] if grows else {"f_hz": math.nan, "label": "", "growth_rate_per_s": math.nan}
+    return grows[_fastest(grows)] if grows else {}
 
 
 def _growing_text(p: dict) -> str:
-    return (f"3-D loop unstable by its eigenvalues: {p['f_hz']:.1f} Hz ({p['label']}) grows "
-            f"at {p['growth_rate_per_s']:.2g} 1/s; the figures are those of a growing run")
+    if not p:
+        return "unstable by its eigenvalues; the figures are those of a growing run"
+    return (f"unstable by its eigenvalues: {p['f_hz']:.1f} Hz ({p['label']}) grows at "
+            f"{p['growth_rate_per_s']:.2g} 1/s; the figures are those of a growing run")
 
 
 def summary_table(result: dict[str, Any]) -> str:
@@ -68,8 +76,8 @@ def summary_table(result: dict[str, Any]) -> str:
         ch_c = "" if s == "passive" else _pct(reduction(f_c, _rms(fm["passive"], "centre")))
         failed = f" (failed: {fm[s]['failed']})" if fm[s].get("failed") else ""
         grows = growing_loop(result, s)
-        if grows:
-            failed = f" ({_growing_text(grows)})"
+        if grows is not None:
+            failed = f" (3-D vehicle {_growing_text(grows)})"
         lines.append(f"| {s}{failed} | {_f(n_f)} | {_f(n_c)} | {_f(m_f)} | {_f(m_c)} | {_f(f_f)} | "
                      f"{_f(f_c)} | {ch_f} | {ch_c} | {seed} |")
     lines.append("")
@@ -211,13 +219,14 @@ def _stability_cells(st: dict[str, Any] | None) -> tuple[str, str, str]:
     elif three["stable"]:
         poles = _pole_text(three["least_damped"])
     else:
-        p = three["unstable"][0]
-        poles = (f"UNSTABLE: {len(three['unstable'])} poles, {p['f_hz']:.1f} Hz "
+        k = _fastest(three["unstable"])
+        p, n = three["unstable"][k], len(three["unstable"])
+        poles = (f"UNSTABLE: {n} pole{'s' if n > 1 else ''}, fastest {p['f_hz']:.1f} Hz "
                  f"({p['label']}) grows at {p['growth_rate_per_s']:.2g} 1/s")
-        twin = (st.get("design_model_counterparts") or [None])[0]
-        if twin:
-            poles += (f"; design model there: {twin['f_hz']:.1f} Hz, damping "
-                      f"{100 * twin['damping_ratio']:.2f} %")
+        twins = st.get("design_model_counterparts") or []
+        if len(twins) == n:
+            poles += (f"; design model there: {twins[k]['f_hz']:.1f} Hz ({twins[k]['label']}), "
+                      f"damping {100 * twins[k]['damping_ratio']:.2f} %")
     dm = st.get("disk_margin")
     margin = ("—" if not dm else f"{dm['alpha']:.2f} ({dm['gain_margin_db']:.1f} dB / "
               f"{dm['phase_margin_deg']:.0f}°)")
@@ -353,7 +362,7 @@ def findings(result: dict[str, Any]) -> list[str]:
     for pos in ("front", "centre"):
         rank = lambda m: [s for s in sorted(SCHEMES[1:], key=lambda s: _rms(m[s], pos))
                           if math.isfinite(_rms(m[s], pos))]
-        three_d = [s + (" (unstable loop)" if growing_loop(result, s) else "")
+        three_d = [s + (" (unstable loop)" if growing_loop(result, s) is not None else "")
                    for s in rank(fm)]
         out.append(f"Ranking at the {pos} (best first): 3-D {', '.join(three_d)}; "
                    f"9-DOF {', '.join(rank(nd))}.")
@@ -364,7 +373,7 @@ def findings(result: dict[str, Any]) -> list[str]:
     failed = [s for s in SCHEMES if fm[s].get("failed")]
     if failed:
         out.append("3-D runs that failed (solver diverged): " + ", ".join(failed) + ".")
-    growing = [s for s in SCHEMES if growing_loop(result, s)]
+    growing = [s for s in SCHEMES if growing_loop(result, s) is not None]
     if growing:
         out.append("3-D runs that finished on a loop their eigenvalues call unstable (their "
                    "figures are those of a growing run, not of a working controller): "

@@ -196,12 +196,13 @@ def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices
 def _stability(plant: ControlPlant, sampled: Any, loop_ctrl: ControllerMatrices,
                carbody: str) -> LoopStability:
     return loop_stability(sampled, loop_ctrl, f"design model ({carbody})",
-                          _coordinate_labeller(plant))
+                          coordinate_labeller(plant))
 
 
-def _coordinate_labeller(plant: ControlPlant):
-    """Names a pole by the 9-DOF coordinate with the largest share of its kinetic energy
-    (``Re(conj(v_i) (M v)_i)`` over the velocity part ``v`` of the eigenvector)."""
+def coordinate_labeller(plant: ControlPlant) -> Callable[[np.ndarray], str]:
+    """Names a pole of ``plant``'s loops by the 9-DOF coordinate with the largest share of
+    its kinetic energy (``Re(conj(v_i) (M v)_i)`` over the velocity part ``v`` of the plant
+    part of its eigenvector)."""
     model = NineDofModel.from_parameters(plant.params, plant.stage)
     names, labels = plant.system.state_names, model.coordinate_labels
     n = model.M.shape[0]

@@ -134,12 +134,30 @@ MAX_PAIR_RATIO = 1.3
 
 
 def pair_modes(modes_3d: Sequence[Any], modes_simplified: Sequence[Any]) -> list[ModePair]:
-    """Each simplified-model mode with a 3-D mode of its family (:func:`_family`), each
-    3-D mode used once, the pairs chosen to minimise the summed ``|log(f / f_3d)|`` (modes
-    have ``f_hz``, ``zeta`` and ``label``); none further apart than :data:`MAX_PAIR_RATIO`."""
+    """Pair the simplified model's modes with the 3-D model's.
+
+    Parameters
+    ----------
+    modes_3d, modes_simplified
+        Modes with ``f_hz`` [Hz], ``zeta`` [-] and ``label``; modes without a positive
+        finite frequency are left out.
+
+    Returns
+    -------
+    list of ModePair
+        One per simplified-model mode, by frequency: with a 3-D mode of its family
+        (:func:`_family`), each 3-D mode used once, the pairs chosen to minimise the summed
+        ``|log(f / f_3d)|``; none further apart than :data:`MAX_PAIR_RATIO` (NaN partner).
+        Only this direction is checked: a 3-D mode the simplified model lacks is not
+        reported.
+    """
     from scipy.optimize import linear_sum_assignment
 
-    simplified = sorted(modes_simplified, key=lambda mo: mo.f_hz)
+    def valid(mo: Any) -> bool:
+        return math.isfinite(mo.f_hz) and mo.f_hz > 0
+
+    modes_3d = [m for m in modes_3d if valid(m)]
+    simplified = sorted((m for m in modes_simplified if valid(m)), key=lambda mo: mo.f_hz)
     kinds = [mode_kind(m.label) for m in simplified]
     kinds_3d = [mode_kind(m.label) for m in modes_3d]
     partner: dict[int, Any] = {}
@@ -201,17 +219,43 @@ def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe"
 
 
 def vertical_plane(modes_3d: Sequence[Any]) -> list[Any]:
-    """The 3-D modes a vertical-plane model can have: kinetic-energy share of the lateral
-    coordinates below one half."""
+    """The 3-D modes a vertical-plane model can have.
+
+    Parameters
+    ----------
+    modes_3d
+        :class:`railride.fmbs.eigen.Mode3D` modes.
+
+    Returns
+    -------
+    list
+        Those whose lateral coordinates carry less than half of the kinetic energy.
+    """
     return [m for m in modes_3d if m.lateral_share < 0.5]
 
 
 def simplified_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
                      f_max_hz: float = 30.0) -> list[Any]:
-    """Oscillatory modes of the simplified model (car body ``partner``) of ``vehicle`` with
-    ``scheme``'s damping, from 0.1 Hz to ``f_max_hz``, without the FE modes it keeps only
-    for their vertical motion at the five points (lateral bending, torsion: the 3-D
-    eigen-analysis counts those as lateral)."""
+    """Oscillatory modes of the simplified model of ``vehicle``.
+
+    Parameters
+    ----------
+    vehicle
+        Vehicle description.
+    scheme
+        ``passive`` or a mechatronic scheme (its stage with the residual damping only).
+    partner
+        Car body: ``fe``, ``rigid`` or ``beam``.
+    f_max_hz
+        Highest frequency [Hz].
+
+    Returns
+    -------
+    list of railride.ninedof.eigen.Mode
+        From 0.1 Hz to ``f_max_hz``, without the FE modes the model keeps only for their
+        vertical motion at the five points (lateral bending, torsion: the 3-D
+        eigen-analysis counts those as lateral).
+    """
     from ..ninedof import NineDofModel, eigenmodes, parameters_from_vehicle
 
     model = NineDofModel.from_parameters(parameters_from_vehicle(vehicle, scheme, partner))

@@ -14,9 +14,11 @@ For one design and one vehicle (nominal or a robustness variant):
   (:func:`railride.control.stability.controller_poles`): such a loop relies on the plant
   to stabilise its controller, and the controller's states diverge whenever the loop is
   broken outside it (a failed device or sensor);
-* ``design_counterparts``: for each pole that grows in the 3-D loop, the design model's
-  closed-loop pole nearest to it in frequency (:func:`railride.control.stability.
-  nearest_poles`): how much damping the design model gave the mode the 3-D car takes away;
+* ``design_counterparts``: for each pole that grows in the 3-D loop, the pole of the same
+  controller on the design model of this vehicle (for a robustness variant: of the
+  variant) nearest to it in the complex plane (:func:`railride.control.stability.
+  nearest_poles`), named by its kinetic energy: whether the design model already leaves
+  that mode growing or near it;
 * semi-active schemes: ``device_bounds``, the 3-D vehicle with every device a damper of
   constant coefficient, at ``d_min``, at ``d_max`` and at :data:`N_BOUNDS` - 2 levels
   between (geometric). The valve keeps ``F v_rel >= 0`` whatever the demand, so the device
@@ -179,6 +181,17 @@ def _vehicle_3d(key, vehicle, flexible, stage, speed_ms, dt_s, settings, ctrl,
     return Vehicle3D(key, lin, plant, open_loop, v3.extension_rates, rp, fm)
 
 
+def _energy_labeller(cp: Any, design_model: str) -> Callable[[np.ndarray], str]:
+    """Names a design-model pole by the coordinate with the largest share of its kinetic
+    energy; the reduced 3-D plant has no coordinates, so its largest state names it."""
+    if design_model == "3d":
+        names = cp.system.state_names
+        return lambda v: names[int(np.argmax(np.abs(v)))]
+    from .load_robustness import coordinate_labeller
+
+    return coordinate_labeller(cp)
+
+
 def controller_digest(ctrl: ControllerMatrices) -> str:
     """Content hash of what the poles and margins take of a controller: its linear loop
     (the matrices, interval, sensors and devices; not the clipping law or the record)."""
@@ -260,9 +273,9 @@ def stability_evidence(vehicle: Vehicle, flexible: Any, ctrl: ControllerMatrices
                 damped_vehicle(None, stage, float(c), v3.lin, v3.extension_rates),
                 f"3-D linearised, devices as dampers of {float(c):g} N s/m",
                 label_of=v3.label))
-    growing = tuple(p.f_hz for p in three_d.unstable)
+    growing = three_d.unstable
     counterparts = _loop(("counterparts", growing) + dkey, lambda: nearest_poles(
-        design_plant, design_ctrl, growing, lambda v: names[int(np.argmax(np.abs(v)))])) \
+        design_plant, design_ctrl, growing, _energy_labeller(cp, design_model))) \
         if growing else ()
     return StabilityEvidence(three_d, v3.open_loop, design, margin, bounds,
                              controller_poles(loop_ctrl)[0], counterparts)
