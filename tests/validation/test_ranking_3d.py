@@ -1,12 +1,15 @@
-"""The four schemes in the flexible 3-D vehicle: each cuts the centre Wk RMS against passive;
-full-active beats semi-active at the centre on the primary stage and at the front on the
-secondary stage, and full-active secondary is the best of the four at both points (the
-seed's Fig. 15).
+"""The schemes in the flexible 3-D vehicle: each that runs on a stable loop cuts the centre
+Wk RMS against passive; full-active beats semi-active secondary at the front, and
+full-active secondary is the best at both points (the seed's Fig. 15).
 
-Slow (two FE-matched H-infinity designs and five flexible 3-D runs of 8 s, a few minutes):
-``python -m pytest -m slow``. The controllers are designed exactly as ``railride validate``
-designs them (FE-matched design model, the Table 2 force-weight level, SF 1, semi-active
-schemes designed about the passive dampers they replace).
+The active-primary design is left out: its 3-D loop is unstable (a 20.1 Hz bogie mode
+grows at 0.11 1/s, ``tests/validation/test_stability_3d.py``), so whatever a short run of it
+shows is that of a growing run, not a ranking.
+
+Slow (three FE-matched H-infinity designs and four flexible 3-D runs of 8 s, a few
+minutes): ``python -m pytest -m slow``. The controllers are designed exactly as
+``railride validate`` designs them (FE-matched design model, the Table 2 force-weight
+level, SF 1, semi-active schemes designed about the passive dampers they replace).
 """
 
 from __future__ import annotations
@@ -24,8 +27,7 @@ pytestmark = pytest.mark.slow
 
 SPEED = 120 / 3.6
 LEAD_IN_S, RECORD_S = 3.0, 8.0
-SCHEMES = ("active-secondary", "semi-active-secondary", "active-primary",
-           "semi-active-primary")
+SCHEMES = ("active-secondary", "semi-active-secondary", "semi-active-primary")
 
 
 @pytest.fixture(scope="module")
@@ -52,9 +54,9 @@ def test_every_scheme_cuts_the_centre_vibration(wk, scheme):
     assert wk[scheme]["centre"] < wk["passive"]["centre"]
 
 
-def test_full_active_beats_semi_active_on_each_stage(wk):
-    assert wk["active-primary"]["centre"] < wk["semi-active-primary"]["centre"]
+def test_full_active_beats_semi_active_secondary(wk):
     assert wk["active-secondary"]["front"] < wk["semi-active-secondary"]["front"]
+    assert wk["active-secondary"]["centre"] < wk["semi-active-secondary"]["centre"]
 
 
 def test_semi_active_secondary_designed_about_the_passive_damper_helps(wk):
