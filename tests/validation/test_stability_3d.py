@@ -96,3 +96,21 @@ def test_design_model_ranges_predict_the_3d_robustness_rows(vehicle, scheme):
         assert differ == [("suspension", 1.2)] and lost == [("carbody_mass", 0.8)], outcomes
     else:
         assert differ == [] and len(lost) == 4, outcomes
+
+
+@pytest.mark.parametrize("scheme", ["active-secondary", "active-primary"])
+def test_a_5_percent_lighter_car_loses_the_active_designs_in_both_models(vehicle, scheme):
+    """At the Table-2 level both full-active designs lose a car body 5 % lighter through a
+    mode near 20 Hz (a bogie's bounce or pitch, where the car body's 3rd vertical bending
+    rises to meet the bogies' modes), in 3-D as on the design model of that variant, and
+    keep a car 5 % heavier in both."""
+    from railride.validation import vehicle_variant
+
+    ctrl = _design(vehicle, "fe", scheme)
+    for factor, stable in ((0.95, False), (1.05, True)):
+        variant = vehicle_variant(vehicle, carbody_mass=factor)
+        ev = stability_evidence(variant, modal_basis(variant), ctrl, scheme, 120 / 3.6, "fe")
+        assert ev.three_d.stable is stable and ev.design_model.stable is stable, factor
+        if not stable:
+            grows = max(ev.three_d.unstable, key=lambda p: p.growth_rate_per_s)
+            assert 19.0 < grows.f_hz < 21.0 and "bogie" in grows.label
