@@ -115,10 +115,9 @@ def test_poles_are_named_by_their_kinetic_energy(vehicle):
     import numpy as np
 
     from railride.control import ControlPlant
-    from railride.validation.load_robustness import coordinate_labeller
 
     plant = ControlPlant.from_vehicle(vehicle, "active-secondary", carbody="beam")
-    label = coordinate_labeller(plant)
+    label = plant.pole_labeller()
     lam, vec = np.linalg.eig(plant.system.A)
     names = {}
     for j in np.flatnonzero(lam.imag > 0):

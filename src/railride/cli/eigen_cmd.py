@@ -95,9 +95,7 @@ def run_sweep(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..fmbs import FmbsVehicle
-    from ..fmbs.eigen import eigenmodes_3d
-    from ..validation.model_match import pair_modes, simplified_modes, vertical_plane
+    from ..validation.model_match import mode_comparison
 
     if args.speeds is not None:
         if args.scheme != "passive" or args.partner != "matched":
@@ -107,33 +105,22 @@ def run(args: argparse.Namespace) -> int:
     if args.flexible or args.plot:
         raise InputError("--flexible and --plot go with --speeds")
     vehicle = load_vehicle(args.vehicle)
-    v = speed_ms(args)
     f_max = positive_arg(30.0 if args.f_max_hz is None else args.f_max_hz, "--f-max-hz", "Hz")
-    fm = FmbsVehicle(vehicle, v, flexible=not args.rigid,
-                     stage_damping=vehicle.vertical_damping(args.scheme))
-    try:
-        loads = fm.static_equilibrium()
-    except SolverError:
-        raise
-    except RuntimeError as exc:
-        raise SolverError(f"static equilibrium of the 3-D vehicle failed: {exc}") from None
-    near = eigenmodes_3d(fm, f_max_hz=1.1 * f_max)   # partners just above f_max count too
-    modes3 = [m for m in near if m.f_hz <= f_max]
     partner = "beam" if args.partner == "beam" else ("rigid" if args.rigid else "fe")
-    modes9 = simplified_modes(vehicle, args.scheme, partner, f_max)
-    pairs = pair_modes(vertical_plane(near), modes9)
-    body = "rigid" if args.rigid else f"flexible, {fm.carbody.n_flexible_modes} FE modes"
+    cmp = mode_comparison(vehicle, args.scheme, partner, speed_ms(args),
+                          flexible=not args.rigid, f_max_hz=f_max)
+    body = "rigid" if args.rigid else f"flexible, {cmp.n_flexible_modes} FE modes"
     off = "" if args.scheme == "passive" else f", {args.scheme} with its controller off"
     print(f"Eigenmodes of the 3-D vehicle ({body}{off}) at {args.speed_kmh:g} km/h, "
           "linearised about the static equilibrium")
     print(f"{'f [Hz]':>8} {'zeta':>6}  mode")
-    for m in modes3:
+    for m in cmp.modes_3d:
         print(f"{m.f_hz:8.3f} {m.zeta:6.3f}  {m.label}")
     name = {"beam": "seed's beam", "fe": "FE-matched", "rigid": "rigid"}[partner]
     print(f"\nbeside the simplified model ({name}; 3-D modes of the same kind, lateral ones "
           "left out):")
     print(f"{'mode':<44}{'f simpl.':>9}{'f 3-D':>9}{'diff':>8}{'zeta s.':>8}{'zeta 3D':>8}")
-    for pr in pairs:
+    for pr in cmp.pairs:
         has = math.isfinite(pr.f_3d_hz)
         f3 = f"{pr.f_3d_hz:9.3f}" if has else f"{'-':>9}"
         df = f"{100 * pr.frequency_error:+7.1f}%" if has else f"{'-':>8}"
@@ -142,13 +129,13 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         write_json_atomic(args.json, {
             "speed_kmh": args.speed_kmh, "carbody": "rigid" if args.rigid else "flexible",
-            "n_flexible_modes": fm.carbody.n_flexible_modes,
-            "static_wheel_loads_n": loads,
+            "n_flexible_modes": cmp.n_flexible_modes,
+            "static_wheel_loads_n": cmp.static_wheel_loads_n,
             "modes_3d": [dict(m.to_dict(), body_shares={b: s for b, s in m.body_shares.items()
                                                          if s >= 0.01 and math.isfinite(s)})
-                         for m in modes3],
+                         for m in cmp.modes_3d],
             "scheme": args.scheme, "partner": partner,
-            "modes_ninedof": [m.to_dict() for m in modes9],
-            "comparison": [pr.to_dict() for pr in pairs],
+            "modes_ninedof": [m.to_dict() for m in cmp.modes_simplified],
+            "comparison": [pr.to_dict() for pr in cmp.pairs],
             "f_max_hz": f_max, "versions": package_versions()})
     return 0

@@ -19,6 +19,7 @@ device commands held over each interval (zero-order hold, as a digital controlle
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -128,6 +129,22 @@ class ControlPlant:
     def vrel_names(self) -> tuple[str, ...]:
         """Relative velocities across the devices (``vrel_s1``...) [m/s], dissipative sense."""
         return tuple(f"vrel_{d}" for d in self.devices)
+
+    def pole_labeller(self) -> Callable[[np.ndarray], str]:
+        """Names a pole of this plant's loops by the 9-DOF coordinate with the largest share
+        of its kinetic energy (``Re(conj(v_i) (M v)_i)`` over the velocity part ``v`` of the
+        plant part of its eigenvector)."""
+        model = NineDofModel.from_parameters(self.params, self.stage)
+        names, labels = self.system.state_names, model.coordinate_labels
+        n = model.M.shape[0]
+        first = names.index("d" + names[0])
+
+        def label(vec: np.ndarray) -> str:
+            v = vec[first:first + n]
+            energy = np.real(np.conj(v) * (model.M @ v))
+            return labels[int(np.argmax(energy))]
+
+        return label
 
     def design_model(self, outputs: tuple[str, ...] | list[str]) -> LinearSystem:
         """Continuous model restricted to the named outputs; without bogie pitch for the

@@ -55,7 +55,6 @@ from ..control.weights import TABLE2_LEVEL
 from ..control.stability import (DiskMargin, LoopStability, controller_poles,
                                  design_disk_margin, loop_stability)
 from ..errors import InputError
-from ..ninedof.model import NineDofModel
 from ..schemes import stage_of
 from ..track import WheelInputs
 from ..vehicle import Vehicle
@@ -196,24 +195,7 @@ def design_loop_stability(vehicle: Vehicle, stage: str, ctrl: ControllerMatrices
 def _stability(plant: ControlPlant, sampled: Any, loop_ctrl: ControllerMatrices,
                carbody: str) -> LoopStability:
     return loop_stability(sampled, loop_ctrl, f"design model ({carbody})",
-                          coordinate_labeller(plant))
-
-
-def coordinate_labeller(plant: ControlPlant) -> Callable[[np.ndarray], str]:
-    """Names a pole of ``plant``'s loops by the 9-DOF coordinate with the largest share of
-    its kinetic energy (``Re(conj(v_i) (M v)_i)`` over the velocity part ``v`` of the plant
-    part of its eigenvector)."""
-    model = NineDofModel.from_parameters(plant.params, plant.stage)
-    names, labels = plant.system.state_names, model.coordinate_labels
-    n = model.M.shape[0]
-    first = names.index("d" + names[0])
-
-    def label(vec: np.ndarray) -> str:
-        v = vec[first:first + n]
-        energy = np.real(np.conj(v) * (model.M @ v))
-        return labels[int(np.argmax(energy))]
-
-    return label
+                          plant.pole_labeller())
 
 
 def _variant(vehicle: Vehicle, parameter: str, factor: float) -> Vehicle:

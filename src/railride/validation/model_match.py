@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import SolverError
 from ..schemes import REPORT_POSITIONS as POSITIONS
 from ..vehicle import Vehicle
 from . import _fmbs_cases as work
@@ -179,9 +180,31 @@ def pair_modes(modes_3d: Sequence[Any], modes_simplified: Sequence[Any]) -> list
     return out
 
 
-def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
-                  speed_ms: float = 120 / 3.6, flexible: Any = True,
-                  f_max_hz: float = 30.0) -> list[ModePair]:
+@dataclass(frozen=True)
+class ModeComparison:
+    """The modes of the linearised 3-D vehicle and of its simplified model, paired.
+
+    Attributes
+    ----------
+    modes_3d : the 3-D vehicle's modes up to ``f_max_hz`` (:class:`railride.fmbs.eigen.Mode3D`)
+    modes_simplified : the simplified model's (:func:`simplified_modes`)
+    pairs : one :class:`ModePair` per simplified-model mode (3-D partners up to 1.1 f_max)
+    static_wheel_loads_n : the 3-D vehicle's static wheel loads [N] by wheel
+    n_flexible_modes : FE modes of the 3-D car body (0 for the rigid one)
+    f_max_hz : highest frequency compared [Hz]
+    """
+
+    modes_3d: list[Any]
+    modes_simplified: list[Any]
+    pairs: list[ModePair]
+    static_wheel_loads_n: dict[str, float]
+    n_flexible_modes: int
+    f_max_hz: float
+
+
+def mode_comparison(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
+                    speed_ms: float = 120 / 3.6, flexible: Any = True,
+                    f_max_hz: float = 30.0) -> ModeComparison:
     """Modes of the linearised 3-D vehicle and of a simplified model of it, paired.
 
     Parameters
@@ -199,23 +222,42 @@ def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe"
         The 3-D car body: ``True`` (the vehicle's FE basis), a modal basis, or ``False``
         (rigid).
     f_max_hz
-        Highest frequency compared [Hz].
+        Highest frequency compared [Hz]; 3-D partners are sought up to 1.1 times it.
 
     Returns
     -------
-    list of ModePair
-        One per simplified-model mode up to ``f_max_hz``; the 3-D modes are those not
-        dominated by lateral motion (kinetic-energy share of lateral coordinates < 0.5).
+    ModeComparison
+        Its pairs: one per simplified-model mode up to ``f_max_hz``, the 3-D modes those
+        not dominated by lateral motion (:func:`vertical_plane`).
+
+    Raises
+    ------
+    SolverError
+        The 3-D vehicle's static equilibrium fails.
     """
     from ..fmbs import FmbsVehicle
     from ..fmbs.eigen import eigenmodes_3d
 
     fm = FmbsVehicle(vehicle, speed_ms, flexible=flexible,
                      stage_damping=vehicle.vertical_damping(scheme))
-    fm.static_equilibrium()
-    modes3 = eigenmodes_3d(fm, f_max_hz=1.1 * f_max_hz)
-    return pair_modes(vertical_plane(modes3), simplified_modes(vehicle, scheme, partner,
-                                                               f_max_hz))
+    try:
+        loads = fm.static_equilibrium()
+    except SolverError:
+        raise
+    except RuntimeError as exc:
+        raise SolverError(f"static equilibrium of the 3-D vehicle failed: {exc}") from None
+    near = eigenmodes_3d(fm, f_max_hz=1.1 * f_max_hz)   # partners just above f_max count too
+    simplified = simplified_modes(vehicle, scheme, partner, f_max_hz)
+    return ModeComparison([m for m in near if m.f_hz <= f_max_hz], simplified,
+                          pair_modes(vertical_plane(near), simplified), dict(loads),
+                          int(fm.carbody.n_flexible_modes), float(f_max_hz))
+
+
+def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
+                  speed_ms: float = 120 / 3.6, flexible: Any = True,
+                  f_max_hz: float = 30.0) -> list[ModePair]:
+    """The pairs of :func:`mode_comparison` (same parameters)."""
+    return mode_comparison(vehicle, scheme, partner, speed_ms, flexible, f_max_hz).pairs
 
 
 def vertical_plane(modes_3d: Sequence[Any]) -> list[Any]:

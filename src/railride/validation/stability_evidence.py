@@ -187,9 +187,7 @@ def _energy_labeller(cp: Any, design_model: str) -> Callable[[np.ndarray], str]:
     if design_model == "3d":
         names = cp.system.state_names
         return lambda v: names[int(np.argmax(np.abs(v)))]
-    from .load_robustness import coordinate_labeller
-
-    return coordinate_labeller(cp)
+    return cp.pole_labeller()
 
 
 def controller_digest(ctrl: ControllerMatrices) -> str:
