@@ -36,55 +36,81 @@ def _with_lag(ctrl, lag):
 
 
 def _step_by_step(plant, K, w):
-    """The loop written plainly with the object a step callback uses (Controller.step):
-    force lag on the plant's own lag state, or the valve on the plant without it."""
-    dt = 1 / FS
-    valve = K.semi_active.is_valve
-    P = valve_plant(plant, dt) if valve else plant.discretise(dt)
+    """The force-lag loop written plainly with the object a step callback uses
+    (Controller.step) on the plant's own lag state."""
+    P = plant.discretise(1 / FS)
     ctrl = Controller(K)
     idx = [P.output_names.index(n) for n in ctrl.measurement_names]
-    iv = [P.output_names.index(n) for n in plant.vrel_names]
-    a = plant.lag.pole_factor(dt)
     x = np.zeros(P.Ad.shape[0])
-    c = np.full(plant.n_devices, K.semi_active.d_min)
     N = w.shape[1]
-    cmds, coefs = np.empty((plant.n_devices, N)), np.empty((plant.n_devices, N))
+    cmds = np.empty((plant.n_devices, N))
     for k in range(N):
-        y = P.C @ x + P.Dw @ w[:, k]
-        if valve:
-            f = c * y[iv]                       # F[k] = c[k] vrel[k], held over the interval
-            y += P.Du @ f
-        u = ctrl.step(y[idx])
-        cmds[:, k], coefs[:, k] = u, c
-        if valve:
-            c = a * c + (1 - a) * ctrl.demanded_coefficient
+        u = ctrl.step((P.C @ x + P.Dw @ w[:, k])[idx])
+        cmds[:, k] = u
         if k + 1 < N:
-            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ (f if valve else u)
-    return cmds, coefs, ctrl
+            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ u
+    return cmds, ctrl
 
 
-@pytest.mark.parametrize("lag", ["force", "coefficient"])
-def test_controller_step_reproduces_the_batched_loop(plants, inputs, lqg_semi, lag):
+def test_controller_step_reproduces_the_force_lag_loop(plants, inputs, lqg_semi):
     # The object a step callback uses (Controller.step + the sampled plant) gives the same
-    # commands as the vectorised batch loop, sample by sample; for the valve also the same
-    # coefficients. "force" is the seed's Eq. 9 read literally, the loop of before.
+    # commands as the vectorised batch loop, sample by sample, for the seed's Eq. 9 read
+    # literally (the clipped force lags)
     plant = plants["semi-active-secondary"]
-    K = _with_lag(lqg_semi, lag)
+    K = _with_lag(lqg_semi, "force")
     w = _short(inputs, 1500)
     (tr,) = _batch_loop([ClosedLoopCase(plant, K)], [plant.discretise(1 / FS)], w)
-    cmds, coefs, ctrl = _step_by_step(plant, K, w)
-    scale = np.abs(tr.u).max()
-    np.testing.assert_allclose(cmds, tr.u, rtol=0, atol=1e-9 * scale)
-    if lag == "coefficient":
-        np.testing.assert_allclose(coefs, tr.c, rtol=0, atol=1e-9 * K.semi_active.d_max)
-        assert tr.c.max() > 0.5 * K.semi_active.d_max        # the valve does open and close
-    else:
-        assert tr.c is None
+    cmds, ctrl = _step_by_step(plant, K, w)
+    np.testing.assert_allclose(cmds, tr.u, rtol=0, atol=1e-9 * np.abs(tr.u).max())
+    assert tr.c is None
     ctrl.reset()
     assert not np.any(ctrl.state)
     assert np.all(ctrl.demanded_coefficient == K.semi_active.d_min)
     with pytest.raises(InputError, match="measurement vector"):
         ctrl.step(np.zeros(3))
+
+
+def test_valve_loop_replays_sample_by_sample(plants, inputs, lqg_semi):
+    # The valve loop, taken apart and replayed on its own record: Controller.step fed the
+    # recorded measurements gives the recorded commands and, through the valve lag, the
+    # recorded coefficients; the valve plant driven by the recorded forces gives the
+    # recorded outputs; and every force is the valve's coefficient times the relative
+    # velocity at the same sample (the interval's end, backward Euler of the damper).
+    # A replay, not a second closed loop: Eq. 9's coefficient r / v_rel switches near
+    # v_rel = 0, so two closed loops that differ in round-off drift apart after a few
+    # switchings.
+    plant = plants["semi-active-secondary"]
+    K = _with_lag(lqg_semi, "coefficient")
+    dt = 1 / FS
+    P = valve_plant(plant, dt)
+    w = _short(inputs, 1500)
+    (tr,) = _batch_loop([ClosedLoopCase(plant, K)], [plant.discretise(dt)], w,
+                        [list(P.output_names)])
+    y = tr.y
+    ctrl = Controller(K)
+    idx = [P.output_names.index(n) for n in ctrl.measurement_names]
+    iv = [P.output_names.index(n) for n in plant.vrel_names]
+    iF = [P.output_names.index(f"force_{d}") for d in plant.devices]
+    F, vrel = y[iF], y[iv]
+    a = plant.lag.pole_factor(dt)
+    c = np.full(plant.n_devices, K.semi_active.d_min)
+    x = np.zeros(P.Ad.shape[0])
+    N = w.shape[1]
+    y_scale = np.abs(y).max(axis=1)
+    for k in range(N):
+        np.testing.assert_allclose(c, tr.c[:, k], rtol=0, atol=1e-9 * K.semi_active.d_max)
+        np.testing.assert_allclose(F[:, k], c * vrel[:, k], rtol=0,
+                                   atol=1e-9 * np.abs(F).max())
+        y_k = P.C @ x + P.Dw @ w[:, k] + P.Du @ F[:, k]
+        assert np.all(np.abs(y_k - y[:, k]) <= 1e-9 * (y_scale + 1e-30)), k
+        u = ctrl.step(y[idx, k])
+        np.testing.assert_allclose(u, tr.u[:, k], rtol=0, atol=1e-9 * np.abs(tr.u).max())
+        c = a * tr.c[:, k] + (1 - a) * ctrl.demanded_coefficient
+        if k + 1 < N:
+            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ F[:, k + 1]
+    assert tr.c.max() > 0.5 * K.semi_active.d_max            # the valve does open and close
+    assert tr.c.min() < 2 * K.semi_active.d_min
+    assert non_dissipative_fraction(F, vrel) == 0.0
 
 
 def test_controller_command_is_the_same_in_both_modes(plants, lqg_semi):
@@ -237,25 +263,32 @@ def test_controller_rate_must_match_simulation(plants, inputs, lqg_semi):
                              inputs.displacement, inputs.velocity, 500.0)
 
 
-def test_a_valve_too_stiff_for_the_held_force_is_refused(plants, inputs, lqg_semi_primary):
-    # F = c v_rel[k] held over each sample is an explicit step: at 100 times the built-in
-    # d_max it grows on the primary stage's masses (the run diverged before this check);
-    # the built-in coefficient range passes with room
+def test_a_stiff_valve_decays_in_the_loop(plants, inputs, lqg_semi_primary):
+    # The valve's force is taken at the interval's end (backward Euler of the damper): with
+    # every valve frozen at 1000 times the built-in d_max the loop still decays on both
+    # stages, where holding F = c v_rel[k] from the interval's start (an explicit step)
+    # grows on the light bogie frames from about 30 times d_max at 1 ms
     from railride.control.semi_active_loop import check_valve_hold
 
-    plant = plants["semi-active-primary"]
-    P = valve_plant(plant, 1.0 / FS)
     law = lqg_semi_primary.semi_active
-    assert check_valve_hold(P, plant.vrel_names, 10 * law.d_max, "x") < 1.0
-    with pytest.raises(InputError):             # 3 MN s/m on the light bogie frames
-        check_valve_hold(P, plant.vrel_names, 30 * law.d_max, "x")
-    sec = plants["semi-active-secondary"]
-    P2 = valve_plant(sec, 1.0 / FS)
-    assert check_valve_hold(P2, sec.vrel_names, law.d_max, "x") < 1.0
-    assert check_valve_hold(P2, sec.vrel_names, 30 * law.d_max, "x") < 1.0
-    with pytest.raises(InputError):
-        check_valve_hold(P2, sec.vrel_names, 100 * law.d_max, "x")
+    for scheme in ("semi-active-primary", "semi-active-secondary"):
+        plant = plants[scheme]
+        P = valve_plant(plant, 1.0 / FS)
+        Cv, _ = P.rows(list(plant.vrel_names))
+        for factor in (1, 30, 1000):
+            assert check_valve_hold(P, plant.vrel_names, factor * law.d_max, "x") < 1.0
+        explicit = P.Ad + 1000 * law.d_max * (P.Bu @ Cv)
+        assert np.abs(np.linalg.eigvals(explicit)).max() > 1.0
+    # a closed loop with a valve range 100 times the built-in one stays bounded and
+    # dissipative (before, the explicit hold refused it; earlier still, it diverged)
+    plant = plants["semi-active-primary"]
     stiff = lqg_semi_primary.with_semi_active(SemiActiveLaw(law.d_min, 100 * law.d_max))
     w = _short(inputs, 2000)
-    with pytest.raises(InputError, match=r"d_max = 1e\+07 N s/m is too large"):
-        _batch_loop([ClosedLoopCase(plant, stiff)], [plant.discretise(1.0 / FS)], w)
+    P = valve_plant(plant, 1.0 / FS)
+    names = [f"force_{d}" for d in plant.devices] + list(plant.vrel_names)
+    (tr,) = _batch_loop([ClosedLoopCase(plant, stiff)], [plant.discretise(1.0 / FS)], w, [names])
+    nd = plant.n_devices
+    F, v = tr.y[:nd], tr.y[nd:]
+    assert np.all(np.isfinite(F)) and np.abs(F).max() < 1e6
+    assert tr.c.max() > 10 * law.d_max                      # the stiff range is used
+    assert non_dissipative_fraction(F, v) == 0.0

@@ -18,13 +18,39 @@ from .._numba import JIT as _JIT, mv as _mv, valve_coefficient
 
 
 @njit(**_JIT)
-def batch_steps(Mbig, R, g, d_lo, d_hi, a_lag, linear, is_valve, any_valve, wT, n, nu, ny,
-                c, out, yout, cfout):
+def _solve_in_place(a, b):
+    """``b <- a^-1 b`` for a small dense ``a`` (overwritten), partial pivoting."""
+    m = b.shape[0]
+    for j in range(m):
+        p = j
+        for i in range(j + 1, m):
+            if abs(a[i, j]) > abs(a[p, j]):
+                p = i
+        if p != j:
+            for q in range(m):
+                a[j, q], a[p, q] = a[p, q], a[j, q]
+            b[j], b[p] = b[p], b[j]
+        for i in range(j + 1, m):
+            l = a[i, j] / a[j, j]
+            for q in range(j, m):
+                a[i, q] -= l * a[j, q]
+            b[i] -= l * b[j]
+    for j in range(m - 1, -1, -1):
+        acc = b[j]
+        for q in range(j + 1, m):
+            acc -= a[j, q] * b[q]
+        b[j] = acc / a[j, j]
+
+
+@njit(**_JIT)
+def batch_steps(Mbig, R, Q, g, f, d_lo, d_hi, a_lag, linear, is_valve, any_valve, wT, n, nu,
+                ny, c, out, yout, cfout):
     """Steps ``0 .. N - 1`` of every case ``b`` of the batch (the numpy loop of
     :func:`railride.control.semi_active_loop._batch_loop`, same names): ``g`` the
     controller references and relative velocities of the sample (``(B, 2 nu)``, updated
-    in place), ``c`` the valve coefficients (in place); records the commands ``out[k, b]``,
-    the outputs ``yout[k + 1, b]`` and, with any valve, ``cfout[k, b] = [c, F]``."""
+    in place), ``f`` the valves' forces at the sample and ``c`` their coefficients (both
+    in place); records the commands ``out[k, b]``, the outputs ``yout[k + 1, b]`` and,
+    with any valve, ``cfout[k, b] = [c, F]``."""
     B, no, ns = Mbig.shape
     N = wT.shape[0]
     nw2 = wT.shape[1]
@@ -32,21 +58,20 @@ def batch_steps(Mbig, R, g, d_lo, d_hi, a_lag, linear, is_valve, any_valve, wT, 
     o = np.empty(no)
     r = np.empty(nu)
     v = np.empty(nu)
-    f = np.empty(nu)
     u = np.empty(nu)
     c_dem = np.empty(nu)
+    a = np.empty((nu, nu))
+    rhs = np.empty(nu)
     for k in range(N):
         for b in range(B):
             for i in range(nu):
                 r[i] = g[b, i]
                 v[i] = g[b, nu + i]
             if any_valve:
-                for i in range(nu):
-                    f[i] = c[b, i] * v[i]      # F[k] = c[k] vrel[k]
-                for i in range(nu):            # the accelerations' share of F[k]
+                for i in range(nu):            # the accelerations' share of F_k
                     acc = 0.0
                     for q in range(nu):
-                        acc += R[b, i, q] * f[q]
+                        acc += R[b, i, q] * f[b, q]
                     r[i] += acc
                 for i in range(nu):            # Eq. 9 as a coefficient
                     c_dem[i] = valve_coefficient(r[i], v[i], d_lo[b, i], d_hi[b, i])
@@ -62,18 +87,32 @@ def batch_steps(Mbig, R, g, d_lo, d_hi, a_lag, linear, is_valve, any_valve, wT, 
             if any_valve:
                 for i in range(nu):
                     cfout[k, b, 0, i] = c[b, i]
-                    cfout[k, b, 1, i] = f[i]
-                    s[b, n + i] = f[i] if is_valve[b] else u[i]
+                    cfout[k, b, 1, i] = f[b, i]
+                    s[b, n + i] = 0.0 if is_valve[b] else u[i]
+                    s[b, n + nu + i] = f[b, i]
                     cc = a_lag[b] * (c[b, i] - c_dem[i]) + c_dem[i]   # exact ZOH of the lag
                     c[b, i] = min(max(cc, d_lo[b, i]), d_hi[b, i])
             else:
                 for i in range(nu):
                     s[b, n + i] = u[i]
             for i in range(nu):
-                s[b, n + nu + i] = u[i]
+                s[b, n + 2 * nu + i] = u[i]
             for i in range(nw2):
-                s[b, n + 2 * nu + i] = wT[k, i]
+                s[b, n + 3 * nu + i] = wT[k, i]
             _mv(Mbig[b], s[b], o)
+            if any_valve and is_valve[b]:      # F_k+1 = c v[k+1], taken at the end
+                for i in range(nu):
+                    rhs[i] = c[b, i] * o[n + nu + i]
+                    for q in range(nu):
+                        a[i, q] = (1.0 if i == q else 0.0) - c[b, i] * Q[b, i, q]
+                _solve_in_place(a, rhs)
+                for i in range(nu):
+                    f[b, i] = rhs[i]
+                for j in range(no):
+                    acc = 0.0
+                    for q in range(nu):
+                        acc += Mbig[b, j, n + q] * rhs[q]
+                    o[j] += acc
             for i in range(n):
                 s[b, i] = o[i]
             for i in range(2 * nu):

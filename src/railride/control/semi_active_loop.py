@@ -68,17 +68,39 @@ def valve_plant(plant: ControlPlant, dt_s: float) -> ValvePlant:
                       s.C[:, :n], s.D[:, :nw], s.output_names, s.C[:, n:].copy())
 
 
+def valve_step_matrix(P: ValvePlant, vrel_names: Sequence[str], d: float) -> np.ndarray:
+    """State transition of the valve loop with every device frozen at the coefficient ``d``.
+
+    The loop takes each interval's force at its end, ``F = d v_rel[k+1]`` (backward Euler
+    of the damper, as the 3-D solver does inside each implicit step): with
+    ``v_rel[k+1] = Cv (Ad x + ...) + Q F`` and ``Q = Cv Bu``,
+    ``F = (I - d Q)^-1 d Cv Ad x`` and ``x[k+1] = (Ad + Bu (I - d Q)^-1 d Cv Ad) x``.
+
+    Parameters
+    ----------
+    P
+        The valve plant (:func:`valve_plant`) at the loop's interval.
+    vrel_names
+        The devices' relative-velocity outputs, in device order.
+    d
+        Valve coefficient [N s/m].
+    """
+    Cv, _ = P.rows(list(vrel_names))
+    nd = Cv.shape[0]
+    Q = Cv @ P.Bu
+    gain = np.linalg.solve(np.eye(nd) - d * Q, d * (Cv @ P.Ad))
+    return P.Ad + P.Bu @ gain
+
+
 def check_valve_hold(P: ValvePlant, vrel_names: Sequence[str], d_max: float,
                      what: str) -> float:
-    """Spectral radius of the valve loop with every device held at ``d_max``; an
-    :class:`InputError` if it is 1 or more.
+    """Spectral radius of the valve loop with every device frozen at ``d_max``
+    (:func:`valve_step_matrix`); an :class:`InputError` if it is 1 or more.
 
-    The loop holds each device's force ``F = c v_rel[k]`` over a sample (the velocity of
-    the sample's start), an explicit step: a coefficient large against the masses it acts
-    on and the sample interval makes it grow although the damper only dissipates (about
-    ``c dt / m > 2`` for one mass ``m``; 100 times the built-in car's ``d_max`` does so at
-    1 ms). The 3-D model evaluates ``c v_rel`` inside each implicit step and has no such
-    limit.
+    The force taken at the interval's end makes a damper of any coefficient decay (an
+    explicit hold, ``F = c v_rel[k]``, grows once ``c dt / m`` passes about 2 for one mass
+    ``m``; 100 times the built-in car's ``d_max`` did so at 1 ms), so the check guards the
+    loop's numerics rather than limits the device.
 
     Parameters
     ----------
@@ -91,13 +113,11 @@ def check_valve_hold(P: ValvePlant, vrel_names: Sequence[str], d_max: float,
     what
         Name of the case for the message.
     """
-    Cv, _ = P.rows(list(vrel_names))
-    rho = float(np.abs(np.linalg.eigvals(P.Ad + d_max * (P.Bu @ Cv))).max())
+    rho = float(np.abs(np.linalg.eigvals(valve_step_matrix(P, vrel_names, d_max))).max())
     if not rho < 1.0:
-        raise InputError(f"{what}: semi-active d_max = {d_max:g} N s/m is too large for the "
-                         f"9-DOF valve loop, which holds F = c v_rel over each "
-                         f"{P.dt_s * 1e3:g} ms sample (spectral radius {rho:.4f} with every "
-                         "valve at d_max); lower d_max or raise the rate")
+        raise InputError(f"{what}: the 9-DOF valve loop with every valve at d_max = "
+                         f"{d_max:g} N s/m does not decay at {P.dt_s * 1e3:g} ms "
+                         f"(spectral radius {rho:.4f}); lower d_max or raise the rate")
     return rho
 
 
@@ -131,21 +151,28 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
 
     ``plants`` are the cases' sampled plants (:meth:`ControlPlant.discretise`); a valve-mode
     case runs on :func:`valve_plant` of its plant instead (module docstring). Per case the
-    loop vector is ``s[k] = [x_plant; x_controller; F[k]; u[k]; w[k]; w[k+1]]`` (padded to
-    common sizes over the batch), ``F`` the plant's device input (the command ``u`` for a
-    force lag, the applied force ``c vrel`` for a valve) and ``u`` the Eq. 9 command the
-    controller's observer is fed. One batched product per step gives the next state and,
+    loop vector is ``s[k] = [x_plant; x_controller; F; F_k; u[k]; w[k]; w[k+1]]`` (padded
+    to common sizes over the batch), ``F`` the plant's device input over the interval (the
+    command ``u`` for a force lag; for a valve zero, its force is added once solved),
+    ``F_k`` a valve's force at the sample, which the controller's accelerations read, and
+    ``u`` the Eq. 9 command the controller's observer is fed. One batched product per step gives the next state and,
     for the next sample, the controller reference without the force feed-through ``r0``
     and the relative velocities ``v``::
 
         [z[k+1]; r0[k+1]; v[k+1]] = Mbig s[k]
         force lag:  u = clip(r0, min(d_min v, d_max v), max(...)),  F = u
-        valve:      F = c v,  r = r0 + R F,  c_dem = coefficient(r, v),  u = c_dem v,
-                    c <- a c + (1 - a) c_dem
+        valve:      r = r0 + R F_k,  c_dem = coefficient(r, v),  u = c_dem v,
+                    c <- a c + (1 - a) c_dem,
+                    F_k+1 = c v[k+1] = c (v0 + Q F_k+1),  (I - diag(c) Q) F_k+1 = c v0
 
     (Eq. 9 in clip form, see :func:`railride.control.actuators.semi_active_force`, and as a
     coefficient, :func:`railride.control.actuators.semi_active_coefficient`; ``R`` the
-    accelerations' feed-through of ``F`` seen by the controller).
+    accelerations' feed-through of ``F`` seen by the controller). The valve's force over
+    an interval is its coefficient times the relative velocity at the interval's end
+    (``v0`` that velocity without the interval's force, ``Q`` the force's share of it):
+    backward Euler of the damper, which decays for any coefficient (the 3-D solver also
+    evaluates ``c v_rel`` inside each implicit step), so the sample at ``k + 1`` holds
+    ``F_k+1 v[k+1] = c v[k+1]^2 >= 0`` and the accelerations there include ``F_k+1``.
     The track enters through the last columns, so nothing is precomputed per case.
     Requested plant outputs ride along as extra rows (``y[k+1] = C x[k+1] + D w[k+1]``;
     the force feed-through ``Du F`` is added after the loop), which costs less than a
@@ -175,13 +202,14 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
 
     plants = [plant_of(b) for b in range(B)]
     n = max(p.Ad.shape[0] + c.controller.order for c, p in zip(cases, plants))
-    fs_, us_ = slice(n, n + nu), slice(n + nu, n + 2 * nu)
-    w0_, w1_ = slice(n + 2 * nu, n + 2 * nu + nw), slice(n + 2 * nu + nw, n + 2 * nu + 2 * nw)
-    ns = n + 2 * nu + 2 * nw
+    fs_, fk_, us_ = (slice(n + j * nu, n + (j + 1) * nu) for j in range(3))
+    w0_, w1_ = slice(n + 3 * nu, n + 3 * nu + nw), slice(n + 3 * nu + nw, n + 3 * nu + 2 * nw)
+    ns = n + 3 * nu + 2 * nw
     M = np.zeros((B, n, ns))                   # z[k+1] from s[k]
     G = np.zeros((B, 2 * nu, n))               # [r0; v] from z (same sample)
     Gw = np.zeros((B, 2 * nu, nw))             # ... and from w (same sample)
     R = np.zeros((B, nu, nu))                  # r = r0 + R F
+    Q = np.zeros((B, nu, nu))                  # v[k+1] = v0 + Q F
     linear = np.zeros((B, nu), dtype=bool)
     d_lo, d_hi = np.zeros((B, nu)), np.ones((B, nu))
     a_lag = np.zeros((B, 1))
@@ -192,7 +220,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         Cv, Dv = P.rows(case.plant.vrel_names)
         nk = K.order
         xs, cs_ = slice(0, npl), slice(npl, npl + nk)
-        fb, ub = slice(n, n + nd), slice(n + nu, n + nu + nd)
+        fb, fkb, ub = (slice(n + j * nu, n + j * nu + nd) for j in range(3))
         M[b, xs, xs], M[b, xs, fb] = P.Ad, P.Bu
         M[b, xs, w0_], M[b, xs, w1_] = P.Bw0, P.Bw1
         M[b, cs_, xs], M[b, cs_, cs_] = K.By @ Ca, K.A
@@ -206,7 +234,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
             d_lo[b], d_hi[b] = law.d_min, law.d_max
         if valve[b]:
             Fa = P.rows_u(K.sensor_names)
-            M[b, cs_, fb] = K.By @ Fa
+            M[b, cs_, fkb] = K.By @ Fa              # the sensors' share of F_k
             R[b, :nd, :nd] = K.Dy @ Fa
             a_lag[b] = case.plant.lag.pole_factor(P.dt_s)
             Du[b] = P.rows_u(list(outputs[b])) if outputs is not None and outputs[b] else None
@@ -223,6 +251,9 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
             Y[b, :m, w1_] += Do
             Y0[b, :m] = Do @ w[:, 0]
     Mbig = np.concatenate([M, GM, Y], axis=1)   # (B, n + 2 nu + ny, ns)
+    vs_ = slice(n + nu, n + 2 * nu)             # rows of v[k+1]
+    Q[:] = Mbig[:, vs_, fs_]
+    MF = np.ascontiguousarray(Mbig[:, :, fs_])  # every row's share of F
     any_linear, any_valve, all_valve = bool(linear.any()), any(valve), all(valve)
     is_valve = np.array(valve)[:, None]
     wT = np.ascontiguousarray(np.vstack([w, np.hstack([w[:, 1:], w[:, -1:]])]).T)  # (N, 2nw)
@@ -234,26 +265,27 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     cf = np.zeros((B, 2, nu))                   # valve coefficients c [N s/m], forces F [N]
     c, f = cf[:, 0], cf[:, 1]
     c[:] = d_lo                                 # valves at rest: d_min
+    g = Gw @ w[:, 0]                            # sample 0: state at rest
+    f[:] = np.where(is_valve, c * g[:, nu:], 0.0)   # F_0 = c v[0]
+    eye = np.eye(nu)
     c_dem = np.empty((B, nu))
     f3 = f[:, :, None]
     rf = np.zeros((B, nu, 1))
     if any_valve:
         cfout = np.zeros((N, B, 2, nu))
-    g = Gw @ w[:, 0]                            # sample 0: state at rest
     gy = slice(n, n + 2 * nu)
     if compiled:
         from .semi_active_kernel import batch_steps
 
-        batch_steps(np.ascontiguousarray(Mbig), np.ascontiguousarray(R),
-                    np.ascontiguousarray(g), d_lo, d_hi, np.ascontiguousarray(a_lag[:, 0]),
+        batch_steps(np.ascontiguousarray(Mbig), np.ascontiguousarray(R), np.ascontiguousarray(Q),
+                    np.ascontiguousarray(g), f, d_lo, d_hi, np.ascontiguousarray(a_lag[:, 0]),
                     linear, np.array(valve, dtype=bool), any_valve, wT, n, nu, ny, c, out, yout,
                     cfout if any_valve else np.zeros((0, B, 2, nu)))
     for k in range(N if not compiled else 0):
         r, v = g[:, :nu], g[:, nu:]
         if any_valve:
-            np.multiply(c, v, out=f)            # F[k] = c[k] vrel[k] (unused if no valve)
             np.matmul(R, f3, out=rf)
-            r += rf[:, :, 0]                    # the accelerations' share of F[k]
+            r += rf[:, :, 0]                    # the accelerations' share of F_k
             semi_active_coefficient(r, v, d_lo, d_hi, out=c_dem)
             u = c_dem * v                       # Eq. 9 target force
         if not all_valve:
@@ -265,7 +297,8 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         out[k] = u
         if any_valve:
             cfout[k] = cf
-            s[:, fs_, 0] = f if all_valve else np.where(is_valve, f, u)
+            s[:, fs_, 0] = 0.0 if all_valve else np.where(is_valve, 0.0, u)
+            s[:, fk_, 0] = f
             c -= c_dem                          # exact ZOH of the valve lag:
             c *= a_lag                          # c[k+1] = a c[k] + (1 - a) c_dem[k]
             c += c_dem
@@ -274,8 +307,12 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         else:
             s[:, fs_, 0] = u
         s[:, us_, 0] = u
-        s[:, n + 2 * nu:, 0] = wT[k]
+        s[:, n + 3 * nu:, 0] = wT[k]
         np.matmul(Mbig, s, out=o)
+        if any_valve:                           # F_k+1 = c v[k+1], taken at the end
+            cv = np.where(is_valve, c, 0.0)
+            f[:] = np.linalg.solve(eye - cv[:, :, None] * Q, (cv * o[:, vs_, 0])[:, :, None])[:, :, 0]
+            o += MF @ f3
         s[:, :n] = o[:, :n]
         g = o[:, gy, 0]
         if ny and k + 1 < N:

@@ -53,7 +53,7 @@ from .model_match import add_matched, model_differences
 from ._fmbs_setup import design_carbody
 from .runner import run_cases
 
-VALIDATION_TAG = "fmbs-validation-v13"
+VALIDATION_TAG = "fmbs-validation-v14"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 

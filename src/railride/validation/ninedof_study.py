@@ -54,7 +54,7 @@ from .engine import Case, CaseStore, DesignKey, make_options
 from .lqg_noise import lqg_noise_by_rule
 from .runner import run_cases
 
-STUDY_TAG = "railride-ninedof-study-v4"
+STUDY_TAG = "railride-ninedof-study-v5"
 #: Quadrant order of the seed's Figs. 10-11: top left, top right, bottom left, bottom right.
 SCHEMES = ("semi-active-secondary", "active-secondary", "semi-active-primary",
            "active-primary")

@@ -17,9 +17,7 @@ design model five ways on the same track record,
 ``valve``
     the scheme as it runs: the law and the valve (coefficient lag, ``F = c v_rel``);
 ``valve, 3 d_max``
-    the valve with ``d_max`` three times larger: what the upper limit costs (far larger
-    coefficients make the 9-DOF loop's held force ``c v_rel[k]`` numerically unstable,
-    which the loop refuses, :func:`railride.control.semi_active_loop.check_valve_hold`);
+    the valve with ``d_max`` three times larger: what the upper limit costs;
 ``valve, no d_min``
     the valve with ``d_min`` at 1 N s/m: what the lower limit costs;
 ``valve, both``
