@@ -120,6 +120,13 @@ def _sweep(args, sfs, controllers, rules) -> dict:
                               f"{_share(c.pushing_power_share)} "
                               f"{_share(c.over_d_max_power_share)}  "
                               + "  ".join(f"{x:>22s}" for x in _cells(c)), flush=True)
+    for r in records:
+        d = r["design"]
+        if r["failures"] and d.get("controller_unstable_poles"):
+            print(f"{r['scheme']} {r['controller']} {r['rule']} SF {r['sf']:g}: "
+                  f"{', '.join(sorted(set(r['failures'].values())))}; its controller is "
+                  f"unstable on its own ({d['controller_unstable_poles']} poles, growing "
+                  f"at up to {d['controller_growth_per_s']:.3g} 1/s)")
     c = records[0]
     print(f"passive car: Wk {c['passive_rms_wk']['front']:.3f} / "
           f"{c['passive_rms_wk']['centre']:.3f} m/s^2 (front / centre), centre's 8.5-9.5 Hz "

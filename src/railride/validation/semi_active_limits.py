@@ -45,6 +45,7 @@ import numpy as np
 from ..comfort.ride import RideMetrics, ride_metrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop, nominal_damper_of
+from ..control.stability import controller_poles
 from ..control.weights import TABLE2_LEVEL
 from ..errors import DesignError, InputError
 from ..ninedof.run import simulate_passive
@@ -104,7 +105,10 @@ class DeviceCost:
     runs : run name (:data:`RUNS`) -> :class:`RunFigures`, or ``None`` for a run that
         failed (its reason in ``failures``)
     design : the design's own record (nominal damper ``c0`` [N s/m], gamma, order, the
-        H-infinity force-weight level ``actuator_level_per_n`` [1/N], ...)
+        H-infinity force-weight level ``actuator_level_per_n`` [1/N], the controller's
+        own unstable poles ``controller_unstable_poles`` and largest growth rate
+        ``controller_growth_per_s`` [1/s], :func:`railride.control.stability.
+        controller_poles`, ...)
     failures : run name -> why it has no figures: ``"unstable"`` (the sampled linear loop
         has a pole outside the unit circle; not simulated) or ``"diverged"`` (the record
         is not finite or exceeds :data:`DIVERGED_ACC`)
@@ -305,6 +309,9 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
         else:
             runs[name] = run_figures(res, passive, plant.devices)
     design = {k: ctrl.info[k] for k in _DESIGN_KEYS if k in ctrl.info}
+    n_own, growth = controller_poles(ctrl)
+    design["controller_unstable_poles"] = n_own
+    design["controller_growth_per_s"] = _finite_or_none(growth)
     if controller == "hinf":
         design["actuator_level_per_n"] = float(actuator_level_per_n)
     return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
