@@ -73,9 +73,9 @@ def test_controller_step_reproduces_the_force_lag_loop(plants, inputs, lqg_semi)
 def test_valve_loop_replays_sample_by_sample(plants, inputs, lqg_semi):
     # The valve loop, taken apart and replayed on its own record: Controller.step fed the
     # recorded measurements gives the recorded commands and, through the valve lag, the
-    # recorded coefficients; the valve plant driven by the recorded forces gives the
-    # recorded outputs; and every force is the valve's coefficient times the relative
-    # velocity at the same sample (the interval's end, backward Euler of the damper).
+    # recorded coefficients; the valve plant driven by the recorded forces (linear between
+    # samples) gives the recorded outputs; and every force is the valve's coefficient
+    # times the relative velocity at the same sample.
     # A replay, not a second closed loop: Eq. 9's coefficient r / v_rel switches near
     # v_rel = 0, so two closed loops that differ in round-off drift apart after a few
     # switchings.
@@ -107,7 +107,8 @@ def test_valve_loop_replays_sample_by_sample(plants, inputs, lqg_semi):
         np.testing.assert_allclose(u, tr.u[:, k], rtol=0, atol=1e-9 * np.abs(tr.u).max())
         c = a * tr.c[:, k] + (1 - a) * ctrl.demanded_coefficient
         if k + 1 < N:
-            x = P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1] + P.Bu @ F[:, k + 1]
+            x = (P.Ad @ x + P.Bw0 @ w[:, k] + P.Bw1 @ w[:, k + 1]
+                 + (P.Bu - P.Bu1) @ F[:, k] + P.Bu1 @ F[:, k + 1])
     assert tr.c.max() > 0.5 * K.semi_active.d_max            # the valve does open and close
     assert tr.c.min() < 2 * K.semi_active.d_min
     assert non_dissipative_fraction(F, vrel) == 0.0

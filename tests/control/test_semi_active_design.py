@@ -16,7 +16,7 @@ from railride.control.semi_active_design import (about_nominal_damper, nominal_d
 from railride.errors import InputError
 from railride.ninedof.run import simulate_passive
 
-from ctl_helpers import FS, LEAD_IN, wk_rms
+from ctl_helpers import FS, LEAD_IN, SPEED, wk_rms
 
 ACC = ("acc_front", "acc_centre", "acc_rear")
 
@@ -91,10 +91,9 @@ def test_controller_reads_each_velocity_once(plants):
 
 @pytest.mark.parametrize("stage", ["secondary", "primary"])
 def test_zero_correction_is_the_passive_vehicle(vehicle, inputs, stage):
-    """With no correction the valve holds c0 and F = c0 v_rel: the passive 9-DOF vehicle.
-
-    To the sampling of the 9-DOF valve loop: it holds F = c v_rel[k] over each 1 ms interval
-    (measured 0.3 % secondary, 0.9 % primary at the front; the 3-D model evaluates c v_rel inside every step)."""
+    """With no correction the valve holds c0 and F = c0 v_rel: the passive 9-DOF vehicle
+    (exactly sampled with its dampers), to the valve loop's sampling of the force (linear
+    between samples; the convergence test below)."""
     scheme = f"semi-active-{stage}"
     plant = ControlPlant.from_vehicle(vehicle, scheme)
     c0 = nominal_damping(vehicle, stage)
@@ -103,7 +102,7 @@ def test_zero_correction_is_the_passive_vehicle(vehicle, inputs, stage):
                                 inputs.velocity, FS, LEAD_IN, outputs=list(ACC)))
     passive = simulate_passive(vehicle, inputs.displacement, inputs.velocity, FS, LEAD_IN)
     for name in ACC:
-        assert wk_rms(res, name) == pytest.approx(wk_rms(passive, name), rel=1.5e-2)
+        assert wk_rms(res, name) == pytest.approx(wk_rms(passive, name), rel=1e-3)
     # and the residual plant alone (the device at d_min) is far from it
     res_min = next(iter_closed_loop([ClosedLoopCase(plant, _zero_controller(
         plant.devices, plant.semi_active))], inputs.displacement, inputs.velocity, FS,
@@ -122,3 +121,49 @@ def test_nominal_damper_comes_off_again():
         np.testing.assert_array_equal(getattr(back, name), getattr(K, name))
     assert back.sensor_names == K.sensor_names and back.info == K.info
     assert without_nominal_damper(K) is K
+
+
+def _valve_run(vehicle, stage: str, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Time [s] and front acceleration [m/s^2] of the valve loop holding c0 (no
+    correction) on one 10 s track record sampled at ``fs`` [Hz], and the same of the
+    exactly sampled passive car."""
+    from railride.track import Irregularity, wheel_inputs
+
+    t = np.arange(int(10.0 * fs) + 1) / fs
+    irr = Irregularity.from_spectrum("fra5", length_m=SPEED * 10.0 + 40.0, seed_or_rng=3)
+    inp = wheel_inputs(irr, SPEED, t, vehicle.axle_x)
+    plant = ControlPlant.from_vehicle(vehicle, f"semi-active-{stage}")
+    nd = plant.n_devices
+    zero = ControllerMatrices(np.zeros((1, 1)), np.zeros((1, 3)), np.zeros((1, nd)),
+                              np.zeros((nd, 1)), np.zeros((nd, 3)), 1.0 / fs, ACC,
+                              plant.devices, plant.semi_active)
+    K = about_nominal_damper(zero, nominal_damping(vehicle, stage))
+    res = next(iter_closed_loop([ClosedLoopCase(plant, K)], inp.displacement, inp.velocity,
+                                fs, 2.0, outputs=["acc_front"]))
+    passive = simulate_passive(vehicle, inp.displacement, inp.velocity, fs, 2.0)
+    return res.time_s, res["acc_front"], passive["acc_front"]
+
+
+@pytest.mark.parametrize("stage", ["secondary", "primary"])
+def test_valve_loop_converges_at_second_order(vehicle, stage):
+    # The valve loop's force is c v_rel at the samples and linear in between, its end
+    # solved implicitly: halving the interval cuts the deviation from the loop at 4 kHz
+    # about four times, at the 2 s to 10 s samples of a 250 Hz grid (a force held from
+    # the interval's start, as the loop did before, or taken at its end would halve it:
+    # first order). The valve's coefficient, settled at c0 here, lags exactly.
+    runs = {fs: _valve_run(vehicle, stage, fs) for fs in (250.0, 500.0, 1000.0, 4000.0)}
+    t_ref, a_ref, _ = runs[4000.0]
+    grid = np.arange(500, 2501) / 250.0                   # 2 s to 10 s
+
+    def at(fs, signal=1):
+        t, *sig = runs[fs]
+        return sig[signal - 1][np.searchsorted(t, grid - 1e-9)]
+
+    ref = at(4000.0)
+    scale = np.abs(ref).max()
+    e = [np.abs(at(fs) - ref).max() / scale for fs in (250.0, 500.0, 1000.0)]
+    assert e[0] / e[1] > 3.0 and e[1] / e[2] > 3.0, e
+    assert e[2] < 3e-4
+    # and the loop is the passive car: within 0.03 % of the exactly sampled one at 4 kHz
+    # (what is left, at every rate, is not the force's sampling)
+    assert np.abs(at(4000.0, 2) - ref).max() / scale < 3e-4

@@ -24,14 +24,15 @@ Semi-active devices (:attr:`railride.control.actuators.SemiActiveLaw.lag`):
   longer the output of a linear lag driven by the command: the plant's lag state is in the
   way. The simulation therefore uses the 9-DOF plant *without* the lag states
   (:class:`ValvePlant`, built from the same continuous model) with the device force as
-  its input, held over each interval, and runs the valve itself in the loop: the force
-  over the interval from sample k to k + 1 is ``F = c[k+1] vrel[k+1]``, the velocity at
-  the interval's end (backward Euler of the damper, a small linear solve per step, see
+  its input and runs the valve itself in the loop: the force is ``F = c vrel`` at every
+  sample and linear in between (first-order hold), the end force of an interval solved
+  with the velocity it ends with (a small linear solve per step, see
   :func:`railride.control.semi_active_loop._batch_loop`), with
   ``c[k+1] = a c[k] + (1 - a) c_dem[k]`` (exact ZOH of the valve lag, ``a = exp(-dt /
   T_r)``, ``c`` in ``[d_min, d_max]``). Hence ``F vrel = c vrel^2 >= 0`` at every sample,
-  and a damper of any coefficient decays (holding ``c[k] vrel[k]`` from the interval's
-  start, an explicit step, grows for a coefficient large against a light mass). The force
+  a damper of any coefficient decays (holding ``c[k] vrel[k]`` over the interval, an
+  explicit step, grows for a coefficient large against a light mass), and the loop
+  converges at second order in the interval to the continuous damper. The force
   reaches the accelerations directly (feed-through ``Du``), so the accelerations the
   controller reads at sample k include the force acting there. The controller and its
   *design* model are unchanged (an LQG observer still assumes a lag on the Eq. 9 target
@@ -257,9 +258,9 @@ def iter_closed_loop(cases: Sequence[ClosedLoopCase], wheel_displacement: np.nda
                                semi_active=None if law is None else law.describe()),
             "solver": {"method": ("exact sampled plant (FOH track, ZOH commands); "
                                   if law is None or not law.is_valve else
-                                  "exact sampled 9-DOF plant (FOH track, applied forces "
-                                  "c vrel at each interval's end, backward Euler), valve lag "
-                                  "exact ZOH; ")
+                                  "exact sampled 9-DOF plant (FOH track; applied forces "
+                                  "c vrel at the samples, FOH between, the end force "
+                                  "implicit), valve lag exact ZOH; ")
                                  + ("batched nonlinear loop" if i in commands
                                     else "modal recursion of the sampled closed loop"),
                        "fs_hz": fs_hz, "lead_in_s": lead_in_s},

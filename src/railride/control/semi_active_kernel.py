@@ -100,7 +100,7 @@ def batch_steps(Mbig, R, Q, g, f, d_lo, d_hi, a_lag, linear, is_valve, any_valve
             for i in range(nw2):
                 s[b, n + 3 * nu + i] = wT[k, i]
             _mv(Mbig[b], s[b], o)
-            if any_valve and is_valve[b]:      # F_k+1 = c v[k+1], taken at the end
+            if any_valve and is_valve[b]:      # F_k+1 = c v[k+1], solved implicitly
                 for i in range(nu):
                     rhs[i] = c[b, i] * o[n + nu + i]
                     for q in range(nu):

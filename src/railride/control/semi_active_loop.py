@@ -28,20 +28,25 @@ if TYPE_CHECKING:
 class ValvePlant(DiscretePlant):
     """Sampled 9-DOF plant whose device forces are inputs (semi-active valve mode).
 
-    ``x[k+1] = Ad x[k] + Bw0 w[k] + Bw1 w[k+1] + Bu F[k]``,
+    ``x[k+1] = Ad x[k] + Bw0 w[k] + Bw1 w[k+1] + (Bu - Bu1) F[k] + Bu1 F[k+1]``,
     ``y[k] = C x[k] + Dw w[k] + Du F[k]``: the 18 states of the 9-DOF model (no lag
-    states), track inputs first-order hold, applied forces ``F`` [N] held over each
-    interval. ``force_<d>`` outputs are ``F`` itself (``Du`` identity rows); the
-    accelerations have a direct feed-through of ``F``, the velocities ``vrel_<d>`` none.
-    See the module docstring for why the valve mode bypasses the plant's lag.
+    states), track inputs and applied forces ``F`` [N] first-order hold (piecewise linear
+    between samples; ``Bu`` alone is the force held over the interval). ``force_<d>``
+    outputs are ``F`` itself (``Du`` identity rows); the accelerations have a direct
+    feed-through of ``F``, the velocities ``vrel_<d>`` none. See the module docstring for
+    why the valve mode bypasses the plant's lag.
 
     Attributes
     ----------
     Du : numpy.ndarray
         Feed-through of the applied forces, shape (n_outputs, n_devices).
+    Bu1 : numpy.ndarray
+        Share of ``Bu`` that the interval's end force drives (first-order hold), shape
+        (n_states, n_devices).
     """
 
     Du: np.ndarray
+    Bu1: np.ndarray
 
     def rows_u(self, names: tuple[str, ...] | list[str]) -> np.ndarray:
         """``Du`` rows of the named outputs."""
@@ -65,16 +70,19 @@ def valve_plant(plant: ControlPlant, dt_s: float) -> ValvePlant:
     B = np.hstack([s.B[:n, :nw], s.A[:n, n:]])          # [track, applied forces]
     Ad, B0, B1 = foh_matrices(s.A[:n, :n], B, dt_s)
     return ValvePlant(float(dt_s), Ad, B0[:, :nw], B1[:, :nw], B0[:, nw:] + B1[:, nw:],
-                      s.C[:, :n], s.D[:, :nw], s.output_names, s.C[:, n:].copy())
+                      s.C[:, :n], s.D[:, :nw], s.output_names, s.C[:, n:].copy(),
+                      B1[:, nw:].copy())
 
 
 def valve_step_matrix(P: ValvePlant, vrel_names: Sequence[str], d: float) -> np.ndarray:
     """State transition of the valve loop with every device frozen at the coefficient ``d``.
 
-    The loop takes each interval's force at its end, ``F = d v_rel[k+1]`` (backward Euler
-    of the damper, as the 3-D solver does inside each implicit step): with
-    ``v_rel[k+1] = Cv (Ad x + ...) + Q F`` and ``Q = Cv Bu``,
-    ``F = (I - d Q)^-1 d Cv Ad x`` and ``x[k+1] = (Ad + Bu (I - d Q)^-1 d Cv Ad) x``.
+    The loop's force is ``F = c v_rel`` at every sample and linear between samples
+    (first-order hold, :class:`ValvePlant`); the force at an interval's end is solved
+    with the velocity it ends with (implicit, as the 3-D solver evaluates ``c v_rel``
+    inside each step): with ``F[k] = d Cv x[k]``, ``v_rel[k+1] = Cv (Ad x + B0 F[k]) +
+    Q F[k+1]``, ``B0 = Bu - Bu1`` and ``Q = Cv Bu1``,
+    ``x[k+1] = (I + Bu1 (I - d Q)^-1 d Cv) (Ad + B0 d Cv) x`` (track at rest).
 
     Parameters
     ----------
@@ -86,10 +94,10 @@ def valve_step_matrix(P: ValvePlant, vrel_names: Sequence[str], d: float) -> np.
         Valve coefficient [N s/m].
     """
     Cv, _ = P.rows(list(vrel_names))
-    nd = Cv.shape[0]
-    Q = Cv @ P.Bu
-    gain = np.linalg.solve(np.eye(nd) - d * Q, d * (Cv @ P.Ad))
-    return P.Ad + P.Bu @ gain
+    nd, n = Cv.shape[0], P.Ad.shape[0]
+    start = P.Ad + d * ((P.Bu - P.Bu1) @ Cv)
+    end = np.eye(n) + P.Bu1 @ np.linalg.solve(np.eye(nd) - d * (Cv @ P.Bu1), d * Cv)
+    return end @ start
 
 
 def check_valve_hold(P: ValvePlant, vrel_names: Sequence[str], d_max: float,
@@ -97,10 +105,10 @@ def check_valve_hold(P: ValvePlant, vrel_names: Sequence[str], d_max: float,
     """Spectral radius of the valve loop with every device frozen at ``d_max``
     (:func:`valve_step_matrix`); an :class:`InputError` if it is 1 or more.
 
-    The force taken at the interval's end makes a damper of any coefficient decay (an
-    explicit hold, ``F = c v_rel[k]``, grows once ``c dt / m`` passes about 2 for one mass
-    ``m``; 100 times the built-in car's ``d_max`` did so at 1 ms), so the check guards the
-    loop's numerics rather than limits the device.
+    With the interval's end force solved implicitly a damper of any coefficient decays (an
+    explicit hold, ``F = c v_rel[k]`` over the interval, grows once ``c dt / m`` passes
+    about 2 for one mass ``m``; 100 times the built-in car's ``d_max`` did so at 1 ms),
+    so the check guards the loop's numerics rather than limits the device.
 
     Parameters
     ----------
@@ -152,12 +160,13 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     ``plants`` are the cases' sampled plants (:meth:`ControlPlant.discretise`); a valve-mode
     case runs on :func:`valve_plant` of its plant instead (module docstring). Per case the
     loop vector is ``s[k] = [x_plant; x_controller; F; F_k; u[k]; w[k]; w[k+1]]`` (padded
-    to common sizes over the batch), ``F`` the plant's device input over the interval (the
-    command ``u`` for a force lag; for a valve zero, its force is added once solved),
-    ``F_k`` a valve's force at the sample, which the controller's accelerations read, and
-    ``u`` the Eq. 9 command the controller's observer is fed. One batched product per step gives the next state and,
-    for the next sample, the controller reference without the force feed-through ``r0``
-    and the relative velocities ``v``::
+    to common sizes over the batch): ``F`` the plant's device input over the interval (the
+    command ``u`` held, for a force lag; for a valve zero, its end force ``F_k+1`` is added
+    once solved), ``F_k`` a valve's force at the sample, ``c_k v_k``, which starts the
+    interval's force and which the controller's accelerations read, and ``u`` the Eq. 9
+    command the controller's observer is fed. One batched product per step gives the next
+    state and, for the next sample, the controller reference without the force
+    feed-through ``r0`` and the relative velocities ``v``::
 
         [z[k+1]; r0[k+1]; v[k+1]] = Mbig s[k]
         force lag:  u = clip(r0, min(d_min v, d_max v), max(...)),  F = u
@@ -167,12 +176,14 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
 
     (Eq. 9 in clip form, see :func:`railride.control.actuators.semi_active_force`, and as a
     coefficient, :func:`railride.control.actuators.semi_active_coefficient`; ``R`` the
-    accelerations' feed-through of ``F`` seen by the controller). The valve's force over
-    an interval is its coefficient times the relative velocity at the interval's end
-    (``v0`` that velocity without the interval's force, ``Q`` the force's share of it):
-    backward Euler of the damper, which decays for any coefficient (the 3-D solver also
-    evaluates ``c v_rel`` inside each implicit step), so the sample at ``k + 1`` holds
-    ``F_k+1 v[k+1] = c v[k+1]^2 >= 0`` and the accelerations there include ``F_k+1``.
+    accelerations' feed-through of ``F`` seen by the controller). A valve's force is its
+    coefficient times the relative velocity at every sample, ``F_k = c_k v_k``, and linear
+    in between (first-order hold, :class:`ValvePlant`); the end force ``F_k+1`` depends on
+    the velocity the interval ends with (``v0`` that velocity without it, ``Q = Cv Bu1``
+    its share), so it is solved implicitly: a damper of any coefficient then decays (the
+    3-D solver, too, evaluates ``c v_rel`` inside each implicit step), every sample holds
+    ``F_k v_k = c_k v_k^2 >= 0``, and the loop converges at second order in the interval
+    to the damper's continuous force (the tests).
     The track enters through the last columns, so nothing is precomputed per case.
     Requested plant outputs ride along as extra rows (``y[k+1] = C x[k+1] + D w[k+1]``;
     the force feed-through ``Du F`` is added after the loop), which costs less than a
@@ -221,7 +232,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         nk = K.order
         xs, cs_ = slice(0, npl), slice(npl, npl + nk)
         fb, fkb, ub = (slice(n + j * nu, n + j * nu + nd) for j in range(3))
-        M[b, xs, xs], M[b, xs, fb] = P.Ad, P.Bu
+        M[b, xs, xs], M[b, xs, fb] = P.Ad, P.Bu     # valve: replaced below
         M[b, xs, w0_], M[b, xs, w1_] = P.Bw0, P.Bw1
         M[b, cs_, xs], M[b, cs_, cs_] = K.By @ Ca, K.A
         M[b, cs_, ub], M[b, cs_, w0_] = K.Bu, K.By @ Da
@@ -235,6 +246,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         if valve[b]:
             Fa = P.rows_u(K.sensor_names)
             M[b, cs_, fkb] = K.By @ Fa              # the sensors' share of F_k
+            M[b, xs, fb], M[b, xs, fkb] = P.Bu1, P.Bu - P.Bu1   # the force's FOH
             R[b, :nd, :nd] = K.Dy @ Fa
             a_lag[b] = case.plant.lag.pole_factor(P.dt_s)
             Du[b] = P.rows_u(list(outputs[b])) if outputs is not None and outputs[b] else None
@@ -309,7 +321,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         s[:, us_, 0] = u
         s[:, n + 3 * nu:, 0] = wT[k]
         np.matmul(Mbig, s, out=o)
-        if any_valve:                           # F_k+1 = c v[k+1], taken at the end
+        if any_valve:                           # F_k+1 = c v[k+1], solved implicitly
             cv = np.where(is_valve, c, 0.0)
             f[:] = np.linalg.solve(eye - cv[:, :, None] * Q, (cv * o[:, vs_, 0])[:, :, None])[:, :, 0]
             o += MF @ f3
