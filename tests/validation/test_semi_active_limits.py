@@ -72,6 +72,10 @@ def test_record_is_json_ready(primary):
     assert data["design"]["actuator_level_per_n"] == pytest.approx(1.6e-5)
     # the linear run's force includes the nominal damper's: larger than the correction's
     assert data["runs"]["linear"]["peak_force_n"] > 0
+    # the design's controller is stable on its own (its valve loop cannot run away when the
+    # valve cuts the loop through the car)
+    assert data["design"]["controller_unstable_poles"] == 0
+    assert data["design"]["controller_growth_per_s"] < 0
 
 
 def test_tool_refuses_bad_input_in_one_line(capsys):
