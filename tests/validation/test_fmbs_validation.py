@@ -90,6 +90,13 @@ def test_report_files_and_schema(tiny):
     assert (out / "fig18_speed_sweep.png").exists()
     # The 9-DOF passive figure of the report equals the plain 9-DOF run (same track).
     assert data["ninedof"]["passive"]["rms_wk"]["front"] > 0
+    # every semi-active run of the three models records that its valve never pushed
+    for model in ("ninedof", "ninedof_fe", "fmbs"):
+        for scheme in ("semi-active-secondary", "semi-active-primary"):
+            rec = data[model][scheme]
+            if rec["rms_wk"] is not None:
+                assert rec["non_dissipative_fraction"] == 0.0, (model, scheme)
+                assert rec["peak_force_n"] > 0
     # Every controlled robustness row carries computed stability evidence: semi-active
     # rows are judged by the vehicle with the devices as dampers from d_min to d_max.
     rows = [r for r in data["robustness"] if r["controller"]]

@@ -288,8 +288,8 @@ def run_ninedof_case(case: Case, design: Any = None) -> dict[str, Any]:
         return {"rms_wk": None, "failed": f"design: {design.message}"}
     run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody),
                          for_scheme(design, vehicle, scheme), {"scheme": scheme})
-    names = ["acc_front", "acc_centre", "acc_rear"] + [f"force_{d}" for d in
-                                                      ("s1", "s2", "p1", "p2", "p3", "p4")]
+    names = ["acc_front", "acc_centre", "acc_rear"] + [f"{q}_{d}" for d in run.plant.devices
+                                                      for q in ("force", "vrel")]
     try:   # a design unstable on this model is recorded, not fatal
         res = next(iter_closed_loop_one(run, wi, fs, setup.lead_in_s, names))
     except DesignError as exc:

@@ -49,11 +49,11 @@ from . import _fmbs_cases as work
 from .agreement import compare_spectra
 from .engine import DESIGNS, Case, CaseStore, Variant, make_options
 from .formulation_check import CHECK_SCHEMES, check_cases, check_record
-from .model_match import add_matched, model_differences
+from .model_match import add_matched, model_differences, record_summary
 from ._fmbs_setup import design_carbody
 from .runner import run_cases
 
-VALIDATION_TAG = "fmbs-validation-v14"
+VALIDATION_TAG = "fmbs-validation-v15"
 DESIGN_MODELS = ("matched", "beam", "fe", "rigid", "3d")
 """Names of the design models (``"3d"``: the reduced linearised 3-D vehicle)."""
 
@@ -334,15 +334,7 @@ def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
                 "stability": None, "finite": True}]
 
     def pick(rec: dict) -> dict:
-        if not rec.get("rms_wk"):
-            return {"rms_wk": None, "failed": rec.get("failed")}
-        out = {"rms_wk": {p: rec["rms_wk"][p] for p in POSITIONS}}
-        if rec.get("rms_band"):
-            out["rms_band"] = {p: rec["rms_band"][p] for p in POSITIONS}
-        for k in ("peak_force_n", "rms_force_n", "non_dissipative_fraction", "design"):
-            if k in rec:
-                out[k] = rec[k]
-        return out
+        return record_summary(rec, ("design",))
 
     baseline = {c.scheme.stage: {"rms_wk": r.get("rms_wk"), "failed": r.get("failed")}
                 for c, r in zip(cases, records) if c.kind == "baseline"}

@@ -32,14 +32,26 @@ def add_matched(result: dict[str, Any], ninedof_fe: dict[str, dict], carbody: st
     """Add the FE-matched simplified model's results and agreement to ``result``."""
     pf = result["at_design_speed"]["fmbs"]["passive"]["psd"]
     agreement = agreement_by_position(pf, ninedof_fe["passive"]["psd"])
-    result["ninedof_fe"] = {s: ({"rms_wk": {p: r["rms_wk"][p] for p in POSITIONS}}
-                                if r.get("rms_wk") else {"rms_wk": None,
-                                                         "failed": r.get("failed")})
-                            for s, r in ninedof_fe.items()}
+    result["ninedof_fe"] = {s: record_summary(r) for s, r in ninedof_fe.items()}
     result["ninedof_fe_carbody"] = carbody
     result["agreement_below_15hz_fe"] = {p: agreement[p]["rms_db"] for p in POSITIONS}
     result["agreement_fe"] = agreement
     result["at_design_speed"]["ninedof_fe"] = ninedof_fe
+
+
+def record_summary(rec: dict[str, Any], extra: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Wk and band RMS at front and centre [m/s^2], peak and RMS device force [N] and the
+    share of samples in which a device pushes (and the keys ``extra``) of one run's
+    record, or its failure."""
+    if not rec.get("rms_wk"):
+        return {"rms_wk": None, "failed": rec.get("failed")}
+    out: dict[str, Any] = {"rms_wk": {p: rec["rms_wk"][p] for p in POSITIONS}}
+    if rec.get("rms_band"):
+        out["rms_band"] = {p: rec["rms_band"][p] for p in POSITIONS}
+    for k in ("peak_force_n", "rms_force_n", "non_dissipative_fraction") + extra:
+        if k in rec:
+            out[k] = rec[k]
+    return out
 
 
 def model_differences(vehicle: Vehicle, flexible: bool = True) -> dict[str, Any]:
