@@ -13,7 +13,7 @@ weighted variance in the bending band. The designs are made as the validation ma
 
 Run: ``python tools/semi_active_limits.py [--carbody fe|beam] [--sf 0.3,1,3]
 [--controllers hinf,lqg] [--rules about-passive,clipped-active] [--duration-s 60]
-[--seed 2] [--actuator-weight table2|force|PER_N] [--json OUT]``
+[--seed 2] [--actuator-weight table2|force|PER_N] [--hinf-noise rule|seed|X] [--json OUT]``
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from railride.cli.common import actuator_level
+from railride.cli.common import actuator_level, hinf_noise
 from railride.control._threads import blas_threads
 from railride.errors import InputError, RailrideError
 from railride.results import package_versions, write_json_atomic
@@ -83,6 +83,7 @@ def _check(args: argparse.Namespace) -> tuple[list[float], list[str], list[str]]
     if args.json and not Path(args.json).resolve().parent.is_dir():
         raise InputError(f"--json {args.json}: its folder does not exist")
     args.level_per_n = actuator_level(args.actuator_weight)
+    args.noise_factor = hinf_noise(args.hinf_noise)
     return sfs, controllers, rules
 
 
@@ -114,7 +115,8 @@ def _sweep(args, sfs, controllers, rules) -> dict:
                 for rule in rules:
                     for sf in sfs:
                         c = device_cost(vehicle, scheme, controller, sf, rule, args.carbody,
-                                        inputs, FS_HZ, LEAD_IN_S, passive, args.level_per_n)
+                                        inputs, FS_HZ, LEAD_IN_S, passive, args.level_per_n,
+                                        args.noise_factor)
                         records.append(c.to_dict())
                         print(f"{scheme:22s} {controller:5s} {rule:15s} {sf:4g} "
                               f"{_share(c.pushing_power_share)} "
@@ -137,7 +139,7 @@ def _sweep(args, sfs, controllers, rules) -> dict:
             "track": {"psd": "fra5", "seed": args.seed, "duration_s": args.duration_s,
                       "lead_in_s": LEAD_IN_S},
             "speed_kmh": SPEED_KMH, "fs_hz": FS_HZ, "runs": list(RUNS),
-            "actuator_level_per_n": args.level_per_n,
+            "actuator_level_per_n": args.level_per_n, "hinf_noise_factor": args.noise_factor,
             "relaxed": {"d_max_factor": RELAXED_D_MAX, "d_min_ns_per_m": RELAXED_D_MIN},
             "versions": package_versions(), "wall_time_s": time.perf_counter() - t0,
             "records": records}
@@ -154,6 +156,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=2)
     ap.add_argument("--actuator-weight", default="table2",
                     help="level of the H-infinity force weight: table2, force or [1/N]")
+    ap.add_argument("--hinf-noise", default="rule",
+                    help="factor on the seed's level of the H-infinity noise weight W_n: rule "
+                         "(default, the validation's), seed (1) or a number")
     ap.add_argument("--json", default=None, help="write the records as JSON")
     args = ap.parse_args(argv)
     try:

@@ -79,6 +79,8 @@ def test_same_seed_same_result(tmp_path):
      "nothing to check"),
     (["ninedof", "--vehicle", "/nonexistent/car.toml"], "car.toml"),
     (["validate", "--quick", "--lqg-noise", "0"], "--lqg-noise"),
+    (["validate", "--quick", "--hinf-noise", "-1"], "--hinf-noise"),
+    (["simulate", "--scheme", "active-secondary", "--hinf-noise", "x"], "--hinf-noise"),
     (["study", "ninedof", "--lqg-noise", "loud"], "--lqg-noise"),
 ])
 def test_bad_input_is_one_line_exit_2(capsys, args, fragment):

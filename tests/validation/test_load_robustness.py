@@ -7,9 +7,11 @@ The findings it asserts, on the design models, H-infinity SF 1, 120 km/h:
 
 * the seed's beam model: the active-secondary design at the Table-2 force-weight level is
   stable over +-20 % car-body mass and suspension (default run);
-* the FE-matched model, the validation's design model (slow): at the Table-2 level the
-  same scheme's design loses stability within +-10 % car-body mass, while at ten times the
-  level it stands +-20 % of both, and cuts the centre's Wk RMS by less;
+* the FE-matched model, the validation's design model (slow): at the Table-2 level and
+  the seed's noise weight W_n the same scheme's design loses stability within +-10 %
+  car-body mass, and ten times the force level does not make it stand a lighter car; at
+  the W_n rule's level (1000 times the seed's) every scheme's design stands +-20 % of both,
+  at the seed's none does, and each cuts the centre's Wk RMS by less;
 * LQG on the FE-matched model: the active-secondary design at the noise rule's level
   stands +-20 % car-body mass and suspension; at the seed's W_n level (1e-8) it is unstable
   at +-5 % of either while cutting the centre by no more than 10 points more.
@@ -24,7 +26,7 @@ import numpy as np
 import pytest
 
 from railride.cli import main
-from railride.control.weights import FORCE_LEVEL, TABLE2_LEVEL
+from railride.control.weights import FORCE_LEVEL, HINF_NOISE_FACTOR, TABLE2_LEVEL
 from railride.errors import InputError
 from railride.track import Irregularity, wheel_inputs
 from railride.validation.load_robustness import (design_loop_stability, load_robustness,
@@ -48,10 +50,11 @@ def inputs(vehicle):
     return wheel_inputs(irr, SPEED, t, vehicle.axle_x)
 
 
-def _record(vehicle, inputs, carbody, level):
+def _record(vehicle, inputs, carbody, level, factor=HINF_NOISE_FACTOR,
+            scheme="active-secondary"):
     passive = passive_ride(vehicle, carbody, inputs, FS, LEAD_IN)
-    return load_robustness(vehicle, "active-secondary", "hinf", level, carbody, inputs, FS,
-                           LEAD_IN, passive)
+    return load_robustness(vehicle, scheme, "hinf", level, carbody, inputs, FS,
+                           LEAD_IN, passive, hinf_noise_factor=factor)
 
 
 def test_beam_design_stands_twenty_percent(vehicle, inputs):
@@ -128,8 +131,8 @@ def test_poles_are_named_by_their_kinetic_energy(vehicle):
 
 
 @pytest.mark.slow
-def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
-    table2 = _record(vehicle, inputs, "fe", TABLE2_LEVEL)
+def test_fe_design_at_the_seeds_noise_weight_loses_a_lighter_car(vehicle, inputs):
+    table2 = _record(vehicle, inputs, "fe", TABLE2_LEVEL, factor=1.0)
     mass = table2.ranges["carbody_mass"]
     assert mass.lower > 0.9 or mass.upper < 1.1, mass
     assert not table2.covers(0.2)
@@ -137,13 +140,29 @@ def test_fe_design_trades_performance_for_load_robustness(vehicle, inputs):
     # at 0.95 a 20 Hz mode of the closed loop (3rd vertical bending beside the bogies'
     # longitudinal modes near 18 Hz) goes unstable (measured: stable 1.00-1.30 and
     # 0.70-1.30)
-    robust = _record(vehicle, inputs, "fe", 10 * TABLE2_LEVEL)
+    robust = _record(vehicle, inputs, "fe", 10 * TABLE2_LEVEL, factor=1.0)
     susp, mass10 = robust.ranges["suspension"], robust.ranges["carbody_mass"]
     assert susp.lower <= 0.8 and susp.upper >= 1.2, robust.ranges
     assert mass10.upper >= 1.2 and mass10.lower > 0.9, robust.ranges
     assert table2.ride is not None and robust.ride is not None
     assert table2.ride.change_wk["centre"] < robust.ride.change_wk["centre"] < 0
     assert robust.ride.peak_force_n < table2.ride.peak_force_n
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scheme", ["active-secondary", "semi-active-secondary",
+                                    "active-primary", "semi-active-primary"])
+def test_the_noise_weight_rule_makes_every_design_stand_the_load_range(vehicle, inputs,
+                                                                      scheme):
+    # measured (60 s, seed 2): at the seed's W_n none of the four stands +-20 %, at the
+    # rule's all four do, each cutting the centre by less (active primary -51 % to -5 %)
+    seed_wn = _record(vehicle, inputs, "fe", TABLE2_LEVEL, factor=1.0, scheme=scheme)
+    rule = _record(vehicle, inputs, "fe", TABLE2_LEVEL, scheme=scheme)
+    assert rule.hinf_noise_factor == HINF_NOISE_FACTOR and seed_wn.hinf_noise_factor == 1.0
+    assert not seed_wn.covers(0.2), seed_wn.ranges
+    assert rule.covers(0.2), rule.ranges
+    assert rule.disk_margin.alpha > 0.3
+    assert seed_wn.ride.change_wk["centre"] < rule.ride.change_wk["centre"] < 0
 
 
 def _lqg(vehicle, inputs, scheme, noise, parameters=()):
@@ -218,6 +237,8 @@ def test_cli_sweeps_lqg_noise_levels(tmp_path, capsys):
     (["--levels", "strong"], "--levels"),
     (["--lqg-noise", "0"], "--lqg-noise"),
     (["--lqg-noise", "quiet"], "--lqg-noise"),
+    (["--hinf-noise", "0"], "--hinf-noise"),
+    (["--hinf-noise", "loud"], "--hinf-noise"),
     (["--schemes", "active-tertiary"], "--schemes"),
     (["--controllers", "pid"], "--controllers"),
     (["--sf", "-1"], "--sf"),

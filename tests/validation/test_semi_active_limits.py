@@ -29,8 +29,9 @@ def primary():
     t = np.arange(int((LEAD_IN + DURATION) * FS) + 1) / FS
     irr = Irregularity.from_spectrum("fra5", length_m=SPEED * t[-1] + 40.0, seed_or_rng=2)
     wi = wheel_inputs(irr, SPEED, t, vehicle.axle_x)
+    # at the seed's H-infinity noise weight (the finding below is that design's)
     return device_cost(vehicle, "semi-active-primary", "hinf", 1.0, "about-passive", "fe",
-                       wi, FS, LEAD_IN)
+                       wi, FS, LEAD_IN, hinf_noise_factor=1.0)
 
 
 def test_the_design_promises_more_than_the_valve_gives(primary):
@@ -70,6 +71,7 @@ def test_record_is_json_ready(primary):
     assert data["scheme"] == "semi-active-primary" and set(data["runs"]) == set(RUNS)
     assert data["design"]["nominal_damping_ns_per_m"] == pytest.approx(29e3)
     assert data["design"]["actuator_level_per_n"] == pytest.approx(1.6e-5)
+    assert data["design"]["hinf_noise_factor"] == 1.0
     # the linear run's force includes the nominal damper's: larger than the correction's
     assert data["runs"]["linear"]["peak_force_n"] > 0
     # the design's controller is stable on its own (its valve loop cannot run away when the

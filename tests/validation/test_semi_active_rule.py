@@ -4,7 +4,9 @@ A semi-active secondary damper designed about the passive damper it replaces
 ("about-passive") cuts the car-centre Wk RMS by about a third on the design model (35 % here), where the
 clipped full-active design (the seed's rule) gives almost nothing: that design counts on
 forces near the 1 Hz rigid modes a damper cannot give. Evaluated on another track
-realisation than the design record (FRA 5 seed 1), 120 km/h, H-infinity SF 1.
+realisation than the design record (FRA 5 seed 1), 120 km/h, H-infinity SF 1, at the
+seed's noise weight W_n, the level at which the rule was argued (the validation's designs
+now use the noise rule's level, docs/controllers.md).
 """
 
 from __future__ import annotations
@@ -36,7 +38,8 @@ def runs():
     out = {}
     for rule in ("about-passive", "clipped-active"):
         sc = design_scheme_controller(vehicle, "semi-active-secondary", "hinf", 1.0,
-                                      design_model="fe", semi_active_design=rule)
+                                      design_model="fe", semi_active_design=rule,
+                                      hinf_noise_factor=1.0)
         plant = ControlPlant.from_vehicle(vehicle, "semi-active-secondary", carbody="fe")
         res = next(iter_closed_loop([ClosedLoopCase(plant, sc.matrices)], wi.displacement,
                                     wi.velocity, FS, LEAD_IN,

@@ -16,10 +16,12 @@ from railride.vehicle import load_vehicle
 pytestmark = pytest.mark.slow
 
 
-def _design(vehicle, design_model, scheme):
-    """The validation's H-infinity design at SF 1 (FRA 5 seed 1, 120 km/h, 1 kHz)."""
-    return design_scheme_controller(vehicle, scheme, "hinf", 1.0,
-                                    design_model=design_model).matrices
+def _design(vehicle, design_model, scheme, factor=1.0):
+    """The validation's H-infinity design at SF 1 (FRA 5 seed 1, 120 km/h, 1 kHz), at the
+    seed's noise weight unless ``factor`` says otherwise (the findings of the tests below
+    but the last are that level's)."""
+    return design_scheme_controller(vehicle, scheme, "hinf", 1.0, design_model=design_model,
+                                    hinf_noise_factor=factor).matrices
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +79,7 @@ def test_design_model_ranges_predict_the_3d_robustness_rows(vehicle, scheme):
     from railride.validation.load_robustness import stable_range
 
     ctrl = design_scheme_controller(vehicle, scheme, "hinf", 1.0, design_model="fe",
-                                    actuator_level_per_n=8e-5).matrices
+                                    actuator_level_per_n=8e-5, hinf_noise_factor=1.0).matrices
     stage = stage_of(scheme)
     outcomes = []
     for parameter in ("carbody_mass", "suspension"):
@@ -114,3 +116,18 @@ def test_a_5_percent_lighter_car_loses_the_active_designs_in_both_models(vehicle
         if not stable:
             grows = max(ev.three_d.unstable, key=lambda p: p.growth_rate_per_s)
             assert 19.0 < grows.f_hz < 21.0 and "bogie" in grows.label
+
+
+@pytest.mark.parametrize("scheme", MECHATRONIC)
+def test_designs_at_the_noise_rule_stand_a_lighter_car_in_3d(vehicle, scheme):
+    """At the validation's noise level every scheme's design is stable with the flexible
+    3-D vehicle, nominal and with a car body 20 % lighter, as on its design model (the
+    rule's argument, tests/validation/test_load_robustness.py)."""
+    from railride.control.weights import HINF_NOISE_FACTOR
+    from railride.validation import vehicle_variant
+
+    ctrl = _design(vehicle, "fe", scheme, factor=HINF_NOISE_FACTOR)
+    for factor in (1.0, 0.8):
+        variant = vehicle_variant(vehicle, carbody_mass=factor)
+        ev = stability_evidence(variant, modal_basis(variant), ctrl, scheme, 120 / 3.6, "fe")
+        assert ev.three_d.stable and ev.design_model.stable, (factor, ev.three_d.unstable)

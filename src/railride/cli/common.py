@@ -162,6 +162,30 @@ def lqg_noise(text: str, flag: str = "--lqg-noise") -> float | None:
     return value
 
 
+def add_hinf_noise_arg(p: argparse.ArgumentParser) -> None:
+    """``--hinf-noise``: factor on the seed's level of the H-infinity noise weight W_n."""
+    from ..control.weights import HINF_NOISE_FACTOR
+
+    p.add_argument("--hinf-noise", default="rule", metavar="FACTOR",
+                   help="factor on the seed's level of the H-infinity noise weight W_n, the "
+                        f"same for all schemes: rule (default, {HINF_NOISE_FACTOR:g}: every "
+                        "design stands +-20 %% car-body mass and suspension on the FE-matched "
+                        "design model), seed (1) or a positive number")
+
+
+def hinf_noise(text: str, flag: str = "--hinf-noise") -> float:
+    """The W_n factor of an ``--hinf-noise`` value."""
+    from ..control.weights import HINF_NOISE_FACTOR
+
+    named = {"rule": HINF_NOISE_FACTOR, "seed": 1.0}
+    if text.strip() in named:
+        return named[text.strip()]
+    value = _positive_number(text)
+    if value is None:
+        raise InputError(f"{flag} = {text!r}: expected rule, seed or a positive number")
+    return value
+
+
 def add_semi_active_design_arg(p: argparse.ArgumentParser,
                                default: str = "about-passive") -> None:
     """``--semi-active-design``: how a semi-active scheme gets its controller."""

@@ -19,9 +19,10 @@ from ..results import package_versions, write_json_atomic
 from ..schemes import MECHATRONIC
 from ..track import wheel_inputs
 from ..vehicle import load_vehicle
+from ..control.weights import HINF_NOISE_FACTOR
 from .common import (LEAD_IN_S, actuator_level, add_carbody_args, add_track_args,
-                     add_vehicle_args, build_track, lqg_noise, positive_arg, speed_ms,
-                     track_metadata)
+                     add_vehicle_args, build_track, hinf_noise, lqg_noise, positive_arg,
+                     speed_ms, track_metadata)
 
 DEFAULT_LEVELS = "table2,force,8e-5,1.6e-4"
 REQUIRED_CHANGE = 0.2
@@ -51,6 +52,10 @@ def add_parser(ssub: argparse._SubParsersAction) -> None:
     q.add_argument("--levels", default=DEFAULT_LEVELS,
                    help="W_act levels, comma-separated: table2, force or numbers [1/N] "
                         f"(default {DEFAULT_LEVELS})")
+    q.add_argument("--hinf-noise", default="rule",
+                   help="factors on the seed's level of the H-infinity noise weight W_n, "
+                        "comma-separated: rule (the default, the validation's "
+                        f"{HINF_NOISE_FACTOR:g}), seed (1) or positive numbers")
     q.add_argument("--lqg-noise", default="rule",
                    help="LQG accelerometer noise intensities, comma-separated: rule (the "
                         "default: the noise rule's level on the design model) or numbers "
@@ -89,6 +94,10 @@ def _parsed_list(text: str, parse, flag: str, expected: str) -> list:
 def _levels(text: str) -> list[float]:
     return _parsed_list(text, actuator_level, "--levels",
                         "table2, force or positive numbers [1/N]")
+
+
+def _factors(text: str) -> list[float]:
+    return _parsed_list(text, hinf_noise, "--hinf-noise", "rule, seed or positive numbers")
 
 
 def _noises(text: str) -> list[float | None]:
@@ -158,10 +167,12 @@ def _range_text(r: dict) -> str:
 
 
 def _row(rec: dict) -> str:
-    weight = (rec["level_per_n"] if rec["controller"] == "hinf"
-              else rec.get("lqg_measurement_noise"))
+    hinf = rec["controller"] == "hinf"
+    weight = rec["level_per_n"] if hinf else rec.get("lqg_measurement_noise")
     level = "-" if weight is None else f"{weight:.2g}"
-    head = f"{rec['scheme']:<22}{rec['controller']:<6}{level:>8}  "
+    if hinf and rec.get("hinf_noise_factor") is not None:
+        level += f" x{rec['hinf_noise_factor']:g}"
+    head = f"{rec['scheme']:<22}{rec['controller']:<6}{level:>14}  "
     if rec.get("error"):
         return head + f"design failed: {rec['error']}"
     ride = rec["ride"]
@@ -192,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.sf) and args.sf > 0):
         raise InputError(f"--sf = {args.sf}: expected a positive number")
     levels = _levels(args.levels)
+    factors = _factors(args.hinf_noise)
     noises = _noises(args.lqg_noise)
     schemes = _items(args.schemes, "--schemes", MECHATRONIC)
     controllers = _items(args.controllers, "--controllers", ("hinf", "lqg"))
@@ -206,11 +218,12 @@ def run(args: argparse.Namespace) -> int:
     t = np.arange(int(round((LEAD_IN_S + duration) * fs)) + 1) / fs
     inputs = wheel_inputs(build_track(args, vehicle, t[-1]), v, t, vehicle.axle_x)
     t0 = time.perf_counter()
-    print("level: W_act [1/N] for hinf, the filter's accelerometer noise [(m/s^2)^2/Hz] for lqg")
-    print(f"{'scheme':<22}{'ctrl':<6}{'level':>8}  {'front/centre/band':>17}  {'peak':>6}  "
+    print("level: W_act [1/N] and x the factor on the seed's W_n for hinf, the filter's "
+          "accelerometer noise [(m/s^2)^2/Hz] for lqg")
+    print(f"{'scheme':<22}{'ctrl':<6}{'level':>14}  {'front/centre/band':>17}  {'peak':>6}  "
           f"{'disk':>5}  {'its own':>8}  {'stable car-body mass factors':<44} "
           "stable suspension factors")
-    print(f"{'':<36}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}  "
+    print(f"{'':<42}  {'change % (design model)':>17}  {'kN':>6}  {'alpha':>5}  "
           f"{'poles':>8}")
     shown = [0]
 
@@ -229,10 +242,13 @@ def run(args: argparse.Namespace) -> int:
         passive = passive_ride(vehicle, args.carbody, inputs, fs, LEAD_IN_S)
         records = load_robustness_sweep(vehicle, schemes, controllers, levels, args.carbody,
                                         inputs, fs, LEAD_IN_S, passive, args.sf,
-                                        args.speed_kmh, done, keep, lqg_noises=tuple(noises))
-    groups = [(f"W_act {level:.2g} /N: ", "H-infinity",
-               [r for r in records if r["controller"] == "hinf" and r["level_per_n"] == level])
-              for level in dict.fromkeys(levels) if "hinf" in controllers]
+                                        args.speed_kmh, done, keep, lqg_noises=tuple(noises),
+                                        hinf_noise_factors=tuple(factors))
+    groups = [(f"W_act {level:.2g} /N, W_n x{factor:g}: ", "H-infinity",
+               [r for r in records if r["controller"] == "hinf" and r["level_per_n"] == level
+                and r.get("hinf_noise_factor") == factor])
+              for factor in dict.fromkeys(factors) for level in dict.fromkeys(levels)
+              if "hinf" in controllers]
     groups += [(f"LQG noise {noise:.2g} (m/s^2)^2/Hz: ", "LQG",
                 [r for r in records if r["controller"] == "lqg"
                  and r.get("lqg_measurement_noise") == noise])

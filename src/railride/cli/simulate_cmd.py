@@ -14,7 +14,8 @@ from ..results import write_json_atomic
 from ..schemes import SCHEME_NAMES as SCHEMES
 from ..vehicle import load_vehicle
 from .common import (LEAD_IN_S, actuator_level, add_actuator_weight_arg,
-                     add_formulation_args, add_track_args, add_vehicle_args,
+                     add_formulation_args, add_hinf_noise_arg, add_track_args,
+                     add_vehicle_args, hinf_noise,
                      add_semi_active_design_arg, add_vehicle_formulation_arg,
                      build_track, positive_arg,
                      print_comfort_table, speed_ms, track_metadata)
@@ -54,6 +55,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "fe / rigid, or the linearised 3-D vehicle reduced by balanced "
                         "truncation (3d)")
     add_actuator_weight_arg(p)
+    add_hinf_noise_arg(p)
     add_formulation_args(p)
     add_vehicle_formulation_arg(p)
     add_semi_active_design_arg(p)
@@ -112,6 +114,7 @@ def _design(args: argparse.Namespace, vehicle):
                                                             "--controller-hz", "Hz"),
         design_model=_design_carbody(args),
         actuator_level_per_n=actuator_level(args.actuator_weight),
+        hinf_noise_factor=hinf_noise(args.hinf_noise),
         flexible=not args.rigid, carbody_formulation=args.carbody_formulation,
         semi_active_design=args.semi_active_design)
 
@@ -171,6 +174,7 @@ def _run(args: argparse.Namespace) -> int:
     v = speed_ms(args)
     duration = positive_arg(args.duration_s, "--duration-s", "s")
     lead_in = positive_arg(args.lead_in_s, "--lead-in-s", "s")
+    hinf_noise(args.hinf_noise)             # a bad --hinf-noise fails before any work
     sensors = [parse_sensor(s) for s in args.sensor]
     floor_points(vehicle, sensors)          # off-floor points fail before any work
     controlled = args.scheme != "passive"

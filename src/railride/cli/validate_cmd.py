@@ -11,7 +11,8 @@ from ..track import get_spectrum
 from ..validation import ValidationConfig, build_track, run_validation, summary_table
 from ..vehicle import load_vehicle
 from .common import (DEFAULT_TRACK_PSD, actuator_level, add_actuator_weight_arg,
-                     add_formulation_args, add_lqg_noise_arg, add_vehicle_args,
+                     add_formulation_args, add_hinf_noise_arg, add_lqg_noise_arg,
+                     add_vehicle_args, hinf_noise,
                      add_semi_active_design_arg, add_vehicle_formulation_arg,
                      check_seed, lqg_noise, positive_arg,
                      speed_ms)
@@ -37,6 +38,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "--rigid; default), the seed's Euler beam (beam), fe / rigid, or "
                         "the linearised 3-D vehicle reduced by balanced truncation (3d)")
     add_actuator_weight_arg(p)
+    add_hinf_noise_arg(p)
     add_lqg_noise_arg(p)
     add_formulation_args(p)
     add_vehicle_formulation_arg(p, default="linearised")
@@ -64,6 +66,7 @@ def run(args: argparse.Namespace) -> int:
             "scheduler": args.scheduler, "design_model": args.design_model,
             "actuator_level_per_n": actuator_level(args.actuator_weight),
             "lqg_measurement_noise": lqg_noise(args.lqg_noise),
+            "hinf_noise_factor": hinf_noise(args.hinf_noise),
             "carbody_formulation": args.carbody_formulation,
             "suspension_formulation": args.suspension_formulation,
             "vehicle_formulation": args.vehicle_formulation,

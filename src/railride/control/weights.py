@@ -68,12 +68,18 @@ imaginary axis (the rank conditions of the synthesis, docs/pitfalls.md). The see
     balanced A (6.3e4 1/s against 6.3e3, condition number 1e7 against 1e6;
     ``tests/control/test_hinf.py``). The direct feed-through, which the synthesis needs,
     becomes 1e-3 instead of 1e-2.
+
+    Its level is the H-infinity design's robustness knob, as the filter's noise is the LQG
+    design's (:mod:`railride.validation.lqg_noise`): :meth:`NoiseWeight.scaled`.
+    :data:`HINF_NOISE_FACTOR` is the factor of the validation's designs on the FE-matched
+    and rigid design models (docs/controllers.md, "The H-infinity noise level"); the
+    Section-4 study on the seed's beam model keeps the seed's level.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import control as ct
 import numpy as np
@@ -330,6 +336,16 @@ def track_weights_from_inputs(displacement: np.ndarray, velocity: np.ndarray, fs
                              displacement_order=displacement_order)
 
 
+HINF_NOISE_FACTOR = 1000.0
+"""Factor on the seed's W_n level of the validation's H-infinity designs: the lowest
+decade (1, 10, 100, 1000) at which every scheme's design at SF 1 and the Table-2 force
+level stands car-body mass and suspension changes of +-20 % on the FE-matched design model
+(`railride study load-robustness --controllers hinf --hinf-noise 1,10,100,1000`). At the
+seed's level the designs lose a car 5 % lighter through a closed-loop mode near 20 Hz: the
+controller counts on accelerometer readings there that the model gives only at the
+nominal load. The in-band level becomes 0.1 m/s^2 per unit of noise."""
+
+
 @dataclass(frozen=True)
 class NoiseWeight:
     """Measurement-noise weight W_n of seed Eq. 21 (corner frequencies in Hz), its upper pole
@@ -353,6 +369,13 @@ class NoiseWeight:
         jf = 1j * np.asarray(f_hz, float)
         return np.abs(self.gain * (1 + jf / self.zero1_hz) * (1 + jf / self.zero2_hz)
                       / ((1 + jf / self.pole1_hz) * (1 + jf / self.pole2_hz)))
+
+    def scaled(self, factor: float) -> "NoiseWeight":
+        """The same shape at ``factor`` times the level (``factor`` > 0, 1: the seed's)."""
+        if not (np.isfinite(factor) and factor > 0):
+            raise InputError(f"H-infinity noise weight factor {factor!r}: expected a positive "
+                             "number (1: the seed's W_n)")
+        return replace(self, gain=self.gain * float(factor))
 
 
 @dataclass(frozen=True)

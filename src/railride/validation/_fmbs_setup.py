@@ -17,12 +17,13 @@ from typing import Any
 import numpy as np
 
 from ..control import (ActuatorWeight, ControlPlant, ControllerMatrices, HinfWeights,
+                       NoiseWeight,
                        design_hinf, design_lqg, track_weights_from_inputs)
 from ..control.lqg import track_fitted_settings
 from ..control.semi_active_design import (SEMI_ACTIVE_DESIGNS, about_nominal_damper,
                                           nominal_damping, nominal_design_vehicle,
                                           semi_active_design_of)
-from ..control.weights import TABLE2_LEVEL
+from ..control.weights import HINF_NOISE_FACTOR, TABLE2_LEVEL
 from ..schemes import stage_of
 from ..track import Irregularity, WheelInputs, load_track_csv, wheel_inputs
 from ..vehicle import Vehicle
@@ -95,6 +96,8 @@ class ValidationDesign:
     lqg_measurement_noise : the LQG Kalman filter's accelerometer noise intensity
         [(m/s^2)^2/Hz]; ``None`` until the noise rule has chosen it
         (:func:`with_lqg_noise`, :mod:`railride.validation.lqg_noise`)
+    hinf_noise_factor : factor on the seed's level of the H-infinity noise weight W_n
+        (:data:`railride.control.weights.HINF_NOISE_FACTOR`; 1: the seed's)
     """
 
     track: TrackSpec
@@ -109,6 +112,7 @@ class ValidationDesign:
     suspension_formulation: str | None = None
     semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
     lqg_measurement_noise: float | None = None
+    hinf_noise_factor: float = HINF_NOISE_FACTOR
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -145,6 +149,7 @@ class ValidationSetup:
         (:mod:`railride.control.semi_active_design`)
     lqg_measurement_noise : the LQG Kalman filter's accelerometer noise intensity
         [(m/s^2)^2/Hz], ``None``: the noise rule's (:func:`with_lqg_noise` resolves it)
+    hinf_noise_factor : factor on the seed's level of the H-infinity noise weight W_n
     """
 
     track: TrackSpec
@@ -162,6 +167,7 @@ class ValidationSetup:
     vehicle_formulation: str = "multibody"
     semi_active_design: str = SEMI_ACTIVE_DESIGNS[0]
     lqg_measurement_noise: float | None = None
+    hinf_noise_factor: float = HINF_NOISE_FACTOR
 
     def to_dict(self) -> dict[str, Any]:
         return {**dataclasses.asdict(self), "track": self.track.to_dict()}
@@ -190,7 +196,7 @@ class ValidationSetup:
             self.flexible if three_d else None, self.fmbs_step_s if three_d else None,
             self.carbody_formulation if three_d else None,
             self.suspension_formulation if three_d else None, self.semi_active_design,
-            self.lqg_measurement_noise)
+            self.lqg_measurement_noise, self.hinf_noise_factor)
 
 
 def design_carbody(design_model: str, flexible: bool) -> str:
@@ -269,7 +275,8 @@ def make_design(key: DesignKey) -> ControllerMatrices:
     if key.controller == "hinf":
         act = ActuatorWeight(f_high_hz=d.actuator_f_high_hz,
                              level=d.actuator_level_per_n or TABLE2_LEVEL)
-        ctrl = design_hinf(plant, key.sf, fs_hz, HinfWeights(track_w, act))
+        ctrl = design_hinf(plant, key.sf, fs_hz, HinfWeights(
+            track_w, act, NoiseWeight().scaled(d.hinf_noise_factor)))
     elif key.controller == "lqg":
         if d.lqg_measurement_noise is None:
             raise ValueError("LQG design: the noise rule has not chosen the filter's noise "

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from ..control.semi_active_design import SEMI_ACTIVE_DESIGNS, check_semi_active_design
-from ..control.weights import TABLE2_LEVEL
+from ..control.weights import HINF_NOISE_FACTOR, TABLE2_LEVEL
 from ..errors import InputError
 from ..results import package_versions, write_json_atomic
 from ..schemes import (LEAD_IN_S, REPORT_POSITIONS as POSITIONS, SUSPENSION_FORMULATIONS,
@@ -80,6 +80,10 @@ class ValidationConfig:
         lowest decade at which the most schemes' LQG designs keep a disk margin of 0.5 on
         the design model (for ``"3d"``: on the matched 9-DOF model;
         :mod:`railride.validation.lqg_noise`)
+    hinf_noise_factor : factor on the seed's level of the H-infinity noise weight W_n, the
+        same for all schemes (default :data:`railride.control.weights.HINF_NOISE_FACTOR`,
+        the level at which every design stands +-20 % car-body mass and suspension on the
+        FE-matched design model; 1: the seed's)
     design_model : car body of the design model: ``"matched"`` (default: the simplified
         model of the same vehicle as the 3-D one, ``"fe"`` for the flexible car body with its
         FE modes up to 30 Hz and the longitudinal traction-link coupling, so spillover into
@@ -124,6 +128,7 @@ class ValidationConfig:
     actuator_f_high_hz: float = 10.0
     actuator_level_per_n: float = TABLE2_LEVEL
     lqg_measurement_noise: float | None = None
+    hinf_noise_factor: float = HINF_NOISE_FACTOR
     design_model: str = "matched"
     carbody_formulation: str = "constant-mass"
     suspension_formulation: str = SUSPENSION_FORMULATIONS[0]
@@ -149,7 +154,8 @@ class ValidationConfig:
         if self.design_model not in DESIGN_MODELS:
             raise InputError(f"design model {self.design_model!r}: expected "
                              f"{', '.join(DESIGN_MODELS)}")
-        names = ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s", "actuator_level_per_n")
+        names = ("speed_kmh", "duration_s", "fs_hz", "fmbs_step_s", "actuator_level_per_n",
+                 "hinf_noise_factor")
         for name in names + (("lqg_measurement_noise",)
                              if self.lqg_measurement_noise is not None else ()):
             v = getattr(self, name)
@@ -184,7 +190,8 @@ class ValidationConfig:
             suspension_formulation=self.suspension_formulation,
             vehicle_formulation=self.vehicle_formulation,
             semi_active_design=self.semi_active_design,
-            lqg_measurement_noise=self.lqg_measurement_noise)
+            lqg_measurement_noise=self.lqg_measurement_noise,
+            hinf_noise_factor=self.hinf_noise_factor)
 
     @classmethod
     def quick(cls, **overrides: Any) -> "ValidationConfig":
@@ -343,6 +350,7 @@ def _assemble(cfg: ValidationConfig, cases: list[Case], records: list[dict],
         "controllers": {"design_model": cfg.design_carbody,
                         "hinf_weights": {"actuator_f_high_hz": cfg.actuator_f_high_hz,
                                          "actuator_level_per_n": cfg.actuator_level_per_n,
+                                         "noise_factor": cfg.hinf_noise_factor,
                                          "same_for_all_schemes": True},
                         "hinf_sf": cfg.hinf_sf, "lqg_sf": cfg.lqg_sf,
                         "semi_active_design": cfg.semi_active_design},

@@ -51,7 +51,7 @@ import numpy as np
 from ..comfort.ride import RideMetrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices
 from ..control.semi_active_design import designed_loop
-from ..control.weights import TABLE2_LEVEL
+from ..control.weights import HINF_NOISE_FACTOR, TABLE2_LEVEL
 from ..control.stability import (DiskMargin, LoopStability, controller_poles,
                                  design_disk_margin, loop_stability)
 from ..errors import InputError
@@ -118,6 +118,8 @@ class LoadRobustness:
     scheme, controller, sf, carbody : the design (scheme, ``"hinf"``/``"lqg"``, scaling
         factor, design model's car body)
     level_per_n : in-band level of W_act [1/N] (``None`` for LQG, which has no W_act)
+    hinf_noise_factor : factor on the seed's level of the noise weight W_n (``None`` for
+        LQG)
     lqg_measurement_noise : the LQG filter's accelerometer noise intensity [(m/s^2)^2/Hz]
         (``None`` for H-infinity)
     ride : :class:`railride.validation.semi_active_limits.RunFigures` of the design on its
@@ -151,6 +153,7 @@ class LoadRobustness:
     controller_unstable_poles: int = 0
     controller_max_growth_per_s: float = float("-inf")
     lqg_measurement_noise: float | None = None
+    hinf_noise_factor: float | None = None
 
     def covers(self, change: float) -> bool:
         """Whether every parameter's range covers ``1 +- change``."""
@@ -160,6 +163,7 @@ class LoadRobustness:
         """Plain JSON-ready record."""
         return {"scheme": self.scheme, "controller": self.controller, "sf": self.sf,
                 "carbody": self.carbody, "level_per_n": self.level_per_n,
+                "hinf_noise_factor": self.hinf_noise_factor,
                 "lqg_measurement_noise": self.lqg_measurement_noise,
                 "ride": None if self.ride is None else self.ride.to_dict(),
                 "disk_margin": None if self.disk_margin is None else self.disk_margin.to_dict(),
@@ -262,7 +266,8 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                     passive: RideMetrics, sf: float = 1.0, speed_kmh: float = 120.0,
                     step: float = STEP, reach: float = REACH,
                     parameters: tuple[str, ...] = PARAMETERS,
-                    lqg_measurement_noise: float | None = None) -> LoadRobustness:
+                    lqg_measurement_noise: float | None = None,
+                    hinf_noise_factor: float = HINF_NOISE_FACTOR) -> LoadRobustness:
     """Make one design and measure it on its design model (module docstring).
 
     Parameters
@@ -278,6 +283,8 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     lqg_measurement_noise
         The LQG filter's accelerometer noise intensity [(m/s^2)^2/Hz] (``None``: the noise
         rule's; not used by H-infinity).
+    hinf_noise_factor
+        Factor on the seed's level of the H-infinity noise weight W_n (not used by LQG).
     carbody
         Design and evaluation model's car body (``"fe"``, the validation's, or ``"beam"``).
     inputs
@@ -303,7 +310,8 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
                                   design_model=carbody, fs_hz=fs_hz,
                                   design_speed_kmh=speed_kmh,
                                   actuator_level_per_n=level_per_n,
-                                  lqg_measurement_noise=lqg_measurement_noise)
+                                  lqg_measurement_noise=lqg_measurement_noise,
+                                  hinf_noise_factor=hinf_noise_factor)
     ctrl = sc.matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     res, ride_failure = run_closed_loop(ClosedLoopCase(plant, ctrl), inputs, fs_hz,
@@ -322,7 +330,8 @@ def load_robustness(vehicle: Vehicle, scheme: str, controller: str, level_per_n:
     return LoadRobustness(scheme, controller, float(sf), carbody,
                           float(level_per_n) if hinf else None, ride, margin,
                           ranges, design, ride_failure, n_unstable, growth,
-                          None if hinf else sc.record["lqg_measurement_noise"])
+                          None if hinf else sc.record["lqg_measurement_noise"],
+                          float(hinf_noise_factor) if hinf else None)
 
 
 def record_covers(record: dict[str, Any], change: float) -> bool:
@@ -333,10 +342,10 @@ def record_covers(record: dict[str, Any], change: float) -> bool:
 
 
 def sweep_key(record: dict[str, Any]) -> tuple:
-    """What identifies a record of a sweep: scheme, controller, W_act level (none for LQG)
-    and LQG noise intensity (none for H-infinity)."""
+    """What identifies a record of a sweep: scheme, controller, W_act level and W_n factor
+    (none for LQG) and LQG noise intensity (none for H-infinity)."""
     return (record["scheme"], record["controller"], record["level_per_n"],
-            record.get("lqg_measurement_noise"))
+            record.get("lqg_measurement_noise"), record.get("hinf_noise_factor"))
 
 
 def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: list[str],
@@ -345,7 +354,8 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
                           sf: float = 1.0, speed_kmh: float = 120.0,
                           done: list[dict[str, Any]] | None = None,
                           on_record: Callable[[list[dict[str, Any]]], None] | None = None,
-                          lqg_noises: tuple[float | None, ...] = (None,)
+                          lqg_noises: tuple[float | None, ...] = (None,),
+                          hinf_noise_factors: tuple[float, ...] = (HINF_NOISE_FACTOR,)
                           ) -> list[dict[str, Any]]:
     """:func:`load_robustness` over schemes, controllers and levels: W_act levels for
     H-infinity, accelerometer noise intensities for LQG.
@@ -358,6 +368,9 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
         Mechatronic schemes; ``"hinf"`` and/or ``"lqg"`` (repeats are dropped).
     levels_per_n
         W_act levels [1/N] of the H-infinity designs (repeats are dropped).
+    hinf_noise_factors
+        Factors on the seed's W_n level of the H-infinity designs, each with every W_act
+        level (repeats are dropped).
     lqg_noises
         Noise intensities [(m/s^2)^2/Hz] of the LQG designs (``None``: the noise rule's
         level, :func:`railride.validation.scheme_controller.lqg_rule_noise`; repeats are
@@ -381,25 +394,28 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
     known = {sweep_key(r): r for r in (done or [])}
     out: list[dict[str, Any]] = []
     levels = list(dict.fromkeys(float(x) for x in levels_per_n))
+    factors = list(dict.fromkeys(float(x) for x in hinf_noise_factors))
     noises = list(dict.fromkeys(
         float(lqg_rule_noise(vehicle, carbody, fs_hz, speed_kmh)[0] if x is None else x)
         for x in lqg_noises)) if "lqg" in controllers else []
     for scheme in dict.fromkeys(schemes):
         for controller in dict.fromkeys(controllers):
             hinf = controller == "hinf"
-            for level, noise in ([(x, None) for x in levels] if hinf else
-                                 [(None, x) for x in noises]):
-                key = (scheme, controller, level, noise)
+            for level, noise, factor in ([(x, None, f) for f in factors for x in levels]
+                                         if hinf else [(None, x, None) for x in noises]):
+                key = (scheme, controller, level, noise, factor)
                 rec = known.get(key)
                 if rec is None:
                     try:
                         rec = load_robustness(
                             vehicle, scheme, controller, TABLE2_LEVEL if level is None else level,
                             carbody, inputs, fs_hz, lead_in_s, passive, sf, speed_kmh,
-                            lqg_measurement_noise=noise).to_dict()
+                            lqg_measurement_noise=noise,
+                            hinf_noise_factor=HINF_NOISE_FACTOR if factor is None else factor
+                            ).to_dict()
                     except RailrideError as exc:
                         rec = {"scheme": key[0], "controller": key[1], "level_per_n": key[2],
-                               "lqg_measurement_noise": key[3],
+                               "lqg_measurement_noise": key[3], "hinf_noise_factor": key[4],
                                "error": str(exc).splitlines()[0], "ride": None,
                                "disk_margin": None, "ranges": {}}
                     rec["versions"] = package_versions()

@@ -19,7 +19,7 @@ from ..control import Controller
 from ..control.controller import spectral_radius
 from ..control.semi_active_design import (SEMI_ACTIVE_DESIGNS, check_semi_active_design,
                                           designed_loop)
-from ..control.weights import TABLE2_LEVEL
+from ..control.weights import HINF_NOISE_FACTOR, TABLE2_LEVEL
 from ..errors import InputError
 from ..schemes import stage_of
 from ..vehicle import Vehicle
@@ -85,7 +85,8 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
                              flexible: bool = True,
                              carbody_formulation: str = "constant-mass",
                              semi_active_design: str = SEMI_ACTIVE_DESIGNS[0],
-                             lqg_measurement_noise: float | None = None
+                             lqg_measurement_noise: float | None = None,
+                             hinf_noise_factor: float = HINF_NOISE_FACTOR
                              ) -> SchemeController:
     """Design a scheme's H-infinity or LQG controller exactly as :func:`run_validation` does.
 
@@ -97,7 +98,10 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
     "band_m"}`` or ``{"file"}``, default the validation's FRA 5, seed 1, 1-150 m), LQG's
     process noise to the same, its filter to the accelerometer noise intensity
     ``lqg_measurement_noise`` [(m/s^2)^2/Hz] (``None``: the noise rule's,
-    :mod:`railride.validation.lqg_noise`). A semi-active scheme gets its controller by the rule
+    :mod:`railride.validation.lqg_noise`), H-infinity's noise weight W_n to
+    ``hinf_noise_factor`` times the seed's level (default
+    :data:`railride.control.weights.HINF_NOISE_FACTOR`). A semi-active scheme gets its
+    controller by the rule
     ``semi_active_design`` (:mod:`railride.control.semi_active_design`). Designs are kept
     in the process's design cache (:data:`railride.validation.engine.DESIGNS`), shared
     with :func:`run_validation`.
@@ -134,7 +138,8 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
         actuator_level_per_n=float(actuator_level_per_n), design_model=design_model,
         carbody_formulation=carbody_formulation,
         semi_active_design=check_semi_active_design(semi_active_design),
-        lqg_measurement_noise=lqg_measurement_noise)
+        lqg_measurement_noise=lqg_measurement_noise,
+        hinf_noise_factor=float(hinf_noise_factor))
     if controller == "lqg":
         setup, _ = work.with_lqg_noise(vehicle, setup)
     design = setup.design()
@@ -151,6 +156,7 @@ def design_scheme_controller(vehicle: Vehicle, scheme: str, controller: str = "h
               "track": track, "design_record_s": work.DESIGN_RECORD_S,
               "actuator_f_high_hz": float(actuator_f_high_hz),
               "actuator_level_per_n": float(actuator_level_per_n),
+              "hinf_noise_factor": float(hinf_noise_factor),
               "lqg_measurement_noise": setup.lqg_measurement_noise,
               "devices": list(ctrl.devices), "measurements": list(ctrl.measurement_names),
               "design": {k: ctrl.info[k] for k in ("gamma_opt", "gamma", "order",

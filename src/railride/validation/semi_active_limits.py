@@ -46,7 +46,7 @@ from ..comfort.ride import RideMetrics, ride_metrics
 from ..control import ClosedLoopCase, ControlPlant, ControllerMatrices, iter_closed_loop
 from ..control.semi_active_design import designed_loop, nominal_damper_of
 from ..control.stability import controller_poles
-from ..control.weights import TABLE2_LEVEL
+from ..control.weights import HINF_NOISE_FACTOR, TABLE2_LEVEL
 from ..errors import DesignError, InputError
 from ..ninedof.run import simulate_passive
 from ..results import SimulationResult
@@ -242,7 +242,8 @@ def passive_ride(vehicle: Vehicle, carbody: str, inputs: WheelInputs, fs_hz: flo
 def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule: str,
                 carbody: str, inputs: WheelInputs, fs_hz: float, lead_in_s: float,
                 passive: RideMetrics | None = None,
-                actuator_level_per_n: float = TABLE2_LEVEL) -> DeviceCost:
+                actuator_level_per_n: float = TABLE2_LEVEL,
+                hinf_noise_factor: float = HINF_NOISE_FACTOR) -> DeviceCost:
     """Run one semi-active design on its 9-DOF design model five ways (module docstring).
 
     Parameters
@@ -268,6 +269,9 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     actuator_level_per_n
         In-band level of the H-infinity force weight W_act [1/N] (default the Table-2
         level; LQG designs do not use it).
+    hinf_noise_factor
+        Factor on the seed's level of the H-infinity noise weight W_n (default the
+        validation's, :data:`railride.control.weights.HINF_NOISE_FACTOR`).
 
     Returns
     -------
@@ -286,7 +290,8 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     ctrl = design_scheme_controller(vehicle, scheme, controller=controller, sf=sf,
                                     design_model=carbody, fs_hz=fs_hz,
                                     semi_active_design=rule,
-                                    actuator_level_per_n=actuator_level_per_n).matrices
+                                    actuator_level_per_n=actuator_level_per_n,
+                                    hinf_noise_factor=hinf_noise_factor).matrices
     plant = ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody)
     if passive is None:
         passive = passive_ride(vehicle, carbody, inputs, fs_hz, lead_in_s)
@@ -314,5 +319,6 @@ def device_cost(vehicle: Vehicle, scheme: str, controller: str, sf: float, rule:
     design["controller_growth_per_s"] = _finite_or_none(growth)
     if controller == "hinf":
         design["actuator_level_per_n"] = float(actuator_level_per_n)
+        design["hinf_noise_factor"] = float(hinf_noise_factor)
     return DeviceCost(scheme, controller, float(sf), rule, carbody, runs, *shares,
                       dict(passive.rms_wk), dict(passive.rms_band), failures, design)
