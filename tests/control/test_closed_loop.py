@@ -268,7 +268,8 @@ def test_a_stiff_valve_decays_in_the_loop(plants, inputs, lqg_semi_primary):
     # The valve's force is taken at the interval's end (backward Euler of the damper): with
     # every valve frozen at 1000 times the built-in d_max the loop still decays on both
     # stages, where holding F = c v_rel[k] from the interval's start (an explicit step)
-    # grows on the light bogie frames from about 30 times d_max at 1 ms
+    # grows: on the primary stage's light masses from about 30 times d_max at 1 ms, on the
+    # secondary stage between 30 and 100 times
     from railride.control.semi_active_loop import check_valve_hold
 
     law = lqg_semi_primary.semi_active

@@ -123,7 +123,7 @@ def test_nominal_damper_comes_off_again():
     assert without_nominal_damper(K) is K
 
 
-def _valve_run(vehicle, stage: str, fs: float) -> tuple[np.ndarray, np.ndarray]:
+def _valve_run(vehicle, stage: str, fs: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Time [s] and front acceleration [m/s^2] of the valve loop holding c0 (no
     correction) on one 10 s track record sampled at ``fs`` [Hz], and the same of the
     exactly sampled passive car."""

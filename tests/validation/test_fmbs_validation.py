@@ -79,6 +79,9 @@ def test_report_files_and_schema(tiny):
     assert all(math.isfinite(data["agreement_below_15hz"][p]) for p in ("front", "centre"))
     text = (out / "index.md").read_text()
     assert "## Findings" in text and "Robustness" in text
+    # the report says which weights designed the controllers
+    factor = data["controllers"]["hinf_weights"]["noise_factor"]
+    assert factor == 1000.0 and f"noise weight W_n {factor:g} x the seed's" in text
     comfort = data["at_design_speed"]["fmbs"]["passive"]["comfort"]["centre"]
     assert comfort["en12299"]["windows"]["n_windows"] == 1          # 5 s records
     assert comfort["n_mv"] >= comfort["en12299"]["n_mv_present_axes"] > 0   # x, y, z

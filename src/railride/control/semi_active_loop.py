@@ -323,7 +323,8 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         np.matmul(Mbig, s, out=o)
         if any_valve:                           # F_k+1 = c v[k+1], solved implicitly
             cv = np.where(is_valve, c, 0.0)
-            f[:] = np.linalg.solve(eye - cv[:, :, None] * Q, (cv * o[:, vs_, 0])[:, :, None])[:, :, 0]
+            rhs = (cv * o[:, vs_, 0])[:, :, None]
+            f[:] = np.linalg.solve(eye - cv[:, :, None] * Q, rhs)[:, :, 0]
             o += MF @ f3
         s[:, :n] = o[:, :n]
         g = o[:, gy, 0]

@@ -71,9 +71,9 @@ imaginary axis (the rank conditions of the synthesis, docs/pitfalls.md). The see
 
     Its level is the H-infinity design's robustness knob, as the filter's noise is the LQG
     design's (:mod:`railride.validation.lqg_noise`): :meth:`NoiseWeight.scaled`.
-    :data:`HINF_NOISE_FACTOR` is the factor of the validation's designs on the FE-matched
-    and rigid design models (docs/controllers.md, "The H-infinity noise level"); the
-    Section-4 study on the seed's beam model keeps the seed's level.
+    :data:`HINF_NOISE_FACTOR` is the factor of the validation's designs (docs/controllers.md,
+    "The H-infinity noise level"); the Section-4 study on the seed's beam model keeps the
+    seed's level.
 """
 
 from __future__ import annotations
@@ -341,9 +341,10 @@ HINF_NOISE_FACTOR = 1000.0
 decade (1, 10, 100, 1000) at which every scheme's design at SF 1 and the Table-2 force
 level stands car-body mass and suspension changes of +-20 % on the FE-matched design model
 (`railride study load-robustness --controllers hinf --hinf-noise 1,10,100,1000`). At the
-seed's level the designs lose a car 5 % lighter through a closed-loop mode near 20 Hz: the
-controller counts on accelerometer readings there that the model gives only at the
-nominal load. The in-band level becomes 0.1 m/s^2 per unit of noise."""
+seed's level the designs lose a car 5 % lighter through a closed-loop mode near 20 Hz, and
+none stands the built-in (tare) car's full load, 25 % more car-body mass. The in-band level
+becomes 0.1 m/s^2 per unit of noise. Applied to every design model of the validation and
+of ``railride simulate``; the rule was argued on the FE-matched one."""
 
 
 @dataclass(frozen=True)

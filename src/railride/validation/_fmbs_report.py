@@ -84,9 +84,17 @@ def summary_table(result: dict[str, Any]) -> str:
     ctrl = result.get("controllers", {})
     design = ctrl.get("design_model", "beam")
     rule = ctrl.get("semi_active_design", "clipped-active")
+    weights = ctrl.get("hinf_weights", {})
+    noise = weights.get("noise_factor")
+    level = weights.get("actuator_level_per_n")
+    lqg = ctrl.get("lqg_measurement_noise")
+    settings = "".join([
+        f"; H-inf force weight {level:.3g} /N" if level else "",
+        f", noise weight W_n {noise:g} x the seed's" if noise else "",
+        f"; LQG accelerometer noise {lqg:.3g} (m/s^2)^2/Hz" if lqg else ""])
     lines.append("9-DOF: the seed's beam model; matched: the FE-matched simplified model; both "
                  f"run the same controllers, designed on the {design} model (— where a design "
-                 f"is unstable on that model); semi-active design rule: {rule} "
+                 f"is unstable on that model); semi-active design rule: {rule}{settings} "
                  "(docs/controllers.md).")
     return "\n".join(lines)
 
