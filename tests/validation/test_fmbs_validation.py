@@ -245,3 +245,29 @@ def test_a_finished_run_on_an_unstable_loop_is_flagged():
     assert growing_loop(result, "passive") is None
     fm["active-secondary"]["stability"] = {"stable": False, "three_d": {"unstable": []}}
     assert growing_loop(result, "active-secondary") == {}             # unstable, unnamed
+
+
+def test_each_noise_setting_reaches_only_the_runs_it_changes():
+    """Another H-inf noise weight changes the H-inf runs' case keys and no other (passive,
+    controller off, LQG); another LQG noise only the LQG runs'. So a job rerun with one of
+    them changed recomputes what it changes and nothing else."""
+    from railride.validation.fmbs_validation import _cases
+
+    vehicle = load_vehicle()
+    track = {"psd": "fra5", "seed": 1, "band_m": [1.0, 150.0]}
+
+    def keys(**over):
+        cfg = ValidationConfig.quick(**{"lqg_measurement_noise": 1e-2, **over})
+        return {(c.kind, c.scheme.name, c.controller, c.speed_kmh,
+                 c.variant.name if c.variant else None, c.option("carbody")): c.key()
+                for c in _cases(cfg, vehicle, cfg.setup(track))}
+
+    base, hinf, lqg = keys(), keys(hinf_noise_factor=1.0), keys(lqg_measurement_noise=1.0)
+    assert base.keys() == hinf.keys() == lqg.keys()
+    for name, other, controller in (("hinf", hinf, "hinf"), ("lqg", lqg, "lqg")):
+        changed = {k for k in base if base[k] != other[k]}
+        assert changed, name
+        for kind, scheme, ctrl, *_ in changed:
+            assert ctrl == controller and scheme != "passive", (name, kind, scheme, ctrl)
+        # every run of that controller on a mechatronic scheme did change
+        assert all(k in changed for k in base if k[2] == controller and k[1] != "passive")

@@ -221,9 +221,12 @@ def design_key(vehicle: Vehicle, design: ValidationDesign, scheme: str, controll
     """Key of a scheme's design: its stage's, and whether it is the full-active one (which
     the semi-active scheme shares under the ``"clipped-active"`` rule) or the semi-active
     scheme's own (``"about-passive"``, :mod:`railride.control.semi_active_design`). An
-    H-infinity design does not depend on the LQG filter's noise, so its key leaves it out."""
+    H-infinity design does not depend on the LQG filter's noise, nor an LQG design on the
+    H-infinity noise weight, so each key leaves the other out."""
     if controller != "lqg":
         design = dataclasses.replace(design, lqg_measurement_noise=None)
+    if controller != "hinf":
+        design = dataclasses.replace(design, hinf_noise_factor=HINF_NOISE_FACTOR)
     return DesignKey(vehicle, stage_of(scheme), controller, float(sf),
                      float(vehicle.mechatronic.actuator_response_time), float(fs_hz), design,
                      semi_active_design_of(scheme, design.semi_active_design))
