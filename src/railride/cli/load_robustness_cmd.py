@@ -14,12 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..control.weights import HINF_NOISE_FACTOR
 from ..errors import InputError
 from ..results import package_versions, write_json_atomic
 from ..schemes import MECHATRONIC
 from ..track import wheel_inputs
 from ..vehicle import load_vehicle
-from ..control.weights import HINF_NOISE_FACTOR
 from .common import (LEAD_IN_S, actuator_level, add_carbody_args, add_track_args,
                      add_vehicle_args, build_track, hinf_noise, lqg_noise, positive_arg,
                      speed_ms, track_metadata)
