@@ -265,7 +265,8 @@ def test_controller_rate_must_match_simulation(plants, inputs, lqg_semi):
 
 
 def test_a_stiff_valve_decays_in_the_loop(plants, inputs, lqg_semi_primary):
-    # The valve's force is taken at the interval's end (backward Euler of the damper): with
+    # The valve's force at an interval's end is solved with the velocity it ends with (the
+    # force linear between samples): with
     # every valve frozen at 1000 times the built-in d_max the loop still decays on both
     # stages, where holding F = c v_rel[k] from the interval's start (an explicit step)
     # grows: on the primary stage's light masses from about 30 times d_max at 1 ms, on the
