@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from railride.cli.common import actuator_level, hinf_noise
+from railride.cli.common import actuator_level, add_hinf_noise_arg, hinf_noise
 from railride.control._threads import blas_threads
 from railride.errors import InputError, RailrideError
 from railride.results import package_versions, write_json_atomic
@@ -156,9 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=2)
     ap.add_argument("--actuator-weight", default="table2",
                     help="level of the H-infinity force weight: table2, force or [1/N]")
-    ap.add_argument("--hinf-noise", default="rule",
-                    help="factor on the seed's level of the H-infinity noise weight W_n: rule "
-                         "(default, the validation's), seed (1) or a number")
+    add_hinf_noise_arg(ap)
     ap.add_argument("--json", default=None, help="write the records as JSON")
     args = ap.parse_args(argv)
     try:

@@ -80,9 +80,9 @@ def test_matched_model_has_the_3d_cars_pitch_plane_modes(vehicle, scheme):
     # which the axle-boxes' pitch about the axle (held by the primary springs' shear)
     # splits from one near 24 Hz; the active-primary loops go unstable in 3-D through
     # these bogie modes.
-    from railride.validation.model_match import compare_modes
+    from railride.validation.model_match import mode_comparison
 
-    pairs = compare_modes(vehicle, scheme, "fe")
+    pairs = mode_comparison(vehicle, scheme, "fe").pairs
     assert all(np.isfinite(p.f_3d_hz) for p in pairs), [p for p in pairs if not p.f_3d_hz > 0]
     worst = max(pairs, key=lambda p: abs(p.frequency_error))
     assert abs(worst.frequency_error) < 0.025, worst

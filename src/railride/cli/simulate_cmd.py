@@ -102,7 +102,7 @@ def one_line_warnings():
         yield
 
 
-def _design(args: argparse.Namespace, vehicle):
+def _design(args: argparse.Namespace, vehicle, hinf_noise_factor: float):
     from ..validation import design_scheme_controller
 
     track = ({"file": args.track_file} if args.track_file else
@@ -114,7 +114,7 @@ def _design(args: argparse.Namespace, vehicle):
                                                             "--controller-hz", "Hz"),
         design_model=_design_carbody(args),
         actuator_level_per_n=actuator_level(args.actuator_weight),
-        hinf_noise_factor=hinf_noise(args.hinf_noise),
+        hinf_noise_factor=hinf_noise_factor,
         flexible=not args.rigid, carbody_formulation=args.carbody_formulation,
         semi_active_design=args.semi_active_design)
 
@@ -174,7 +174,7 @@ def _run(args: argparse.Namespace) -> int:
     v = speed_ms(args)
     duration = positive_arg(args.duration_s, "--duration-s", "s")
     lead_in = positive_arg(args.lead_in_s, "--lead-in-s", "s")
-    hinf_noise(args.hinf_noise)             # a bad --hinf-noise fails before any work
+    noise_factor = hinf_noise(args.hinf_noise)      # a bad value fails before any work
     sensors = [parse_sensor(s) for s in args.sensor]
     floor_points(vehicle, sensors)          # off-floor points fail before any work
     controlled = args.scheme != "passive"
@@ -183,7 +183,7 @@ def _run(args: argparse.Namespace) -> int:
     # a synthetic track at least as long as its longest wavelength (short runs)
     track = build_track(args, vehicle, max(run_time, args.wavelength_max_m / v))
     channels = ("vertical",) if args.vertical_only else CHANNELS
-    design = _design(args, vehicle) if controlled else None
+    design = _design(args, vehicle, noise_factor) if controlled else None
     meta = {"speed_kmh": args.speed_kmh, "scheme": args.scheme, **track_metadata(args)}
     stability = None
     if design is not None:

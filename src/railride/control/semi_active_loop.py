@@ -220,7 +220,6 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     G = np.zeros((B, 2 * nu, n))               # [r0; v] from z (same sample)
     Gw = np.zeros((B, 2 * nu, nw))             # ... and from w (same sample)
     R = np.zeros((B, nu, nu))                  # r = r0 + R F
-    Q = np.zeros((B, nu, nu))                  # v[k+1] = v0 + Q F
     linear = np.zeros((B, nu), dtype=bool)
     d_lo, d_hi = np.zeros((B, nu)), np.ones((B, nu))
     a_lag = np.zeros((B, 1))
@@ -264,8 +263,8 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
             Y0[b, :m] = Do @ w[:, 0]
     Mbig = np.concatenate([M, GM, Y], axis=1)   # (B, n + 2 nu + ny, ns)
     vs_ = slice(n + nu, n + 2 * nu)             # rows of v[k+1]
-    Q[:] = Mbig[:, vs_, fs_]
-    MF = np.ascontiguousarray(Mbig[:, :, fs_])  # every row's share of F
+    MF = np.ascontiguousarray(Mbig[:, :, fs_])  # every row's share of the end force
+    Q = np.ascontiguousarray(MF[:, vs_])        # v[k+1] = v0 + Q F
     any_linear, any_valve, all_valve = bool(linear.any()), any(valve), all(valve)
     is_valve = np.array(valve)[:, None]
     wT = np.ascontiguousarray(np.vstack([w, np.hstack([w[:, 1:], w[:, -1:]])]).T)  # (N, 2nw)
@@ -289,7 +288,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
     if compiled:
         from .semi_active_kernel import batch_steps
 
-        batch_steps(np.ascontiguousarray(Mbig), np.ascontiguousarray(R), np.ascontiguousarray(Q),
+        batch_steps(np.ascontiguousarray(Mbig), np.ascontiguousarray(R), Q,
                     np.ascontiguousarray(g), f, d_lo, d_hi, np.ascontiguousarray(a_lag[:, 0]),
                     linear, np.array(valve, dtype=bool), any_valve, wT, n, nu, ny, c, out, yout,
                     cfout if any_valve else np.zeros((0, B, 2, nu)))
@@ -322,7 +321,7 @@ def _batch_loop(cases: Sequence[ClosedLoopCase], plants: Sequence[DiscretePlant]
         s[:, n + 3 * nu:, 0] = wT[k]
         np.matmul(Mbig, s, out=o)
         if any_valve:                           # F_k+1 = c v[k+1], solved implicitly
-            cv = np.where(is_valve, c, 0.0)
+            cv = c if all_valve else np.where(is_valve, c, 0.0)
             rhs = (cv * o[:, vs_, 0])[:, :, None]
             f[:] = np.linalg.solve(eye - cv[:, :, None] * Q, rhs)[:, :, 0]
             o += MF @ f3

@@ -270,6 +270,7 @@ def _longitudinal_matrices(p: NineDofParameters, n: int) -> tuple[np.ndarray, np
         g[i_x + 7 + w] = -z_above_axle
         return g
 
+    h = lon.z_primary_spring - lon.z_rod      # axle-box: primary spring above the rod
     rows, k = [], []
     for b in (0, 1):
         rows.append(bogie(b, lon.z_link) - body(lon.z_link, b))
@@ -277,15 +278,13 @@ def _longitudinal_matrices(p: NineDofParameters, n: int) -> tuple[np.ndarray, np
         rows.append(bogie(b, lon.z_air_bogie) - body(lon.z_air_body, 2 + b))
         k.append(2 * lon.k_air)
         for w in (2 * b, 2 * b + 1):
-            rows.append(wheelset(w, lon.z_primary_spring - lon.z_rod)
-                        - bogie(b, lon.z_primary_spring))
+            rows.append(wheelset(w, h) - bogie(b, lon.z_primary_spring))
             k.append(2 * lon.k_primary_spring)
             rows.append(wheelset(w) - bogie(b, lon.z_rod))
             k.append(2 * lon.k_rod)
     g = np.array(rows)
     K = g.T @ (np.array(k)[:, None] * g)
     C = np.zeros((n, n))
-    h = lon.z_primary_spring - lon.z_rod
     for w in range(4):
         K[i_x + 7 + w, i_x + 7 + w] -= lon.axlebox_preload * h
         K[i_x + 3 + w, i_x + 3 + w] += lon.anchor_stiffness

@@ -143,8 +143,8 @@ def longitudinal_from_vehicle(vehicle: Vehicle) -> Longitudinal:
     from ..carbody_fe.buildup import carbody_mass_properties
 
     ws, ab, sec, pri = vehicle.wheelset, vehicle.axlebox, vehicle.secondary, vehicle.primary
-    m_w = ws.mass + 2 * ab.mass + ws.inertia_yy / ws.wheel_radius ** 2   # axle-boxes don't spin
     m_sprung_below = ws.mass + 2 * ab.mass          # under the primary springs, per wheelset
+    m_w = m_sprung_below + ws.inertia_yy / ws.wheel_radius ** 2   # axle-boxes don't spin
     k_anchor = vehicle.total_mass * (2 * np.pi * ANCHOR_HZ) ** 2 / 4
     c_anchor = 2 * 0.7 * np.sqrt(k_anchor * vehicle.total_mass / 4)
     return Longitudinal(

@@ -29,14 +29,15 @@ from ..results import SimulationResult
 from ..schemes import MECHATRONIC, SCHEME_NAMES
 from ..vehicle import Vehicle
 from ._fmbs_setup import (DESIGN_RECORD_S, TrackSpec, ValidationDesign, ValidationSetup,
-                          build_track, design_key, design_plant, for_scheme, make_design,
+                          build_track, design_key, design_plant, for_controller, for_scheme,
+                          make_design,
                           ninedof_carbody, run_inputs, vehicle_variant, with_lqg_noise)
 from .engine import (Case, DesignFailure, DesignKey, Runner, kept_user_warnings,
                      labelled_warnings)
 
 __all__ = ["DESIGN_RECORD_S", "MECHATRONIC", "SCHEMES", "TrackSpec", "ValidationDesign",
            "ValidationRunner", "ValidationSetup", "build_track", "design_key",
-           "design_plant", "for_scheme", "make_design", "ninedof_carbody", "run_fmbs_case",
+           "design_plant", "for_controller", "for_scheme", "make_design", "ninedof_carbody", "run_fmbs_case",
            "with_lqg_noise",
            "run_ninedof_case", "summarise", "vehicle_variant", "zero_force"]
 
@@ -288,8 +289,8 @@ def run_ninedof_case(case: Case, design: Any = None) -> dict[str, Any]:
         return {"rms_wk": None, "failed": f"design: {design.message}"}
     run = ClosedLoopCase(ControlPlant.from_vehicle(vehicle, scheme, carbody=carbody),
                          for_scheme(design, vehicle, scheme), {"scheme": scheme})
-    names = ["acc_front", "acc_centre", "acc_rear"] + [f"{q}_{d}" for d in run.plant.devices
-                                                      for q in ("force", "vrel")]
+    names = ["acc_front", "acc_centre", "acc_rear", *run.plant.force_names,
+             *run.plant.vrel_names]
     try:   # a design unstable on this model is recorded, not fatal
         res = next(iter_closed_loop_one(run, wi, fs, setup.lead_in_s, names))
     except DesignError as exc:

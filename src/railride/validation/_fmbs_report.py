@@ -367,10 +367,11 @@ def findings(result: dict[str, Any]) -> list[str]:
                f"{_f(_rms(fm['passive'], 'centre'))} m/s², 9-DOF "
                f"{_f(_rms(nd['passive'], 'front'))} / {_f(_rms(nd['passive'], 'centre'))} m/s² "
                f"(front / centre; seed 0.31 / 0.44 and 0.30 / 0.33).")
+    grows = {s: growing_loop(result, s) for s in SCHEMES}
     for pos in ("front", "centre"):
         rank = lambda m: [s for s in sorted(SCHEMES[1:], key=lambda s: _rms(m[s], pos))
                           if math.isfinite(_rms(m[s], pos))]
-        three_d = [s + (" (unstable loop)" if growing_loop(result, s) is not None else "")
+        three_d = [s + (" (unstable loop)" if grows[s] is not None else "")
                    for s in rank(fm)]
         out.append(f"Ranking at the {pos} (best first): 3-D {', '.join(three_d)}; "
                    f"9-DOF {', '.join(rank(nd))}.")
@@ -381,7 +382,7 @@ def findings(result: dict[str, Any]) -> list[str]:
     failed = [s for s in SCHEMES if fm[s].get("failed")]
     if failed:
         out.append("3-D runs that failed (solver diverged): " + ", ".join(failed) + ".")
-    growing = [s for s in SCHEMES if growing_loop(result, s) is not None]
+    growing = [s for s in SCHEMES if grows[s] is not None]
     if growing:
         out.append("3-D runs that finished on a loop their eigenvalues call unstable (their "
                    "figures are those of a growing run, not of a working controller): "

@@ -216,17 +216,26 @@ def ninedof_carbody(design_model: str, flexible: bool = True) -> str:
     return "fe" if flexible else "rigid"
 
 
+def for_controller(settings: Any, controller: str | None) -> Any:
+    """``settings`` (a :class:`ValidationSetup` or :class:`ValidationDesign`) with the noise
+    settings that ``controller`` does not use at their defaults: the LQG filter's noise
+    matters only to ``"lqg"``, the H-infinity noise weight only to ``"hinf"`` (so that a
+    record or design key does not change with a setting it does not depend on)."""
+    if controller != "lqg":
+        settings = dataclasses.replace(settings, lqg_measurement_noise=None)
+    if controller != "hinf":
+        settings = dataclasses.replace(settings, hinf_noise_factor=HINF_NOISE_FACTOR)
+    return settings
+
+
 def design_key(vehicle: Vehicle, design: ValidationDesign, scheme: str, controller: str,
                sf: float, fs_hz: float) -> DesignKey:
     """Key of a scheme's design: its stage's, and whether it is the full-active one (which
     the semi-active scheme shares under the ``"clipped-active"`` rule) or the semi-active
     scheme's own (``"about-passive"``, :mod:`railride.control.semi_active_design`). An
     H-infinity design does not depend on the LQG filter's noise, nor an LQG design on the
-    H-infinity noise weight, so each key leaves the other out."""
-    if controller != "lqg":
-        design = dataclasses.replace(design, lqg_measurement_noise=None)
-    if controller != "hinf":
-        design = dataclasses.replace(design, hinf_noise_factor=HINF_NOISE_FACTOR)
+    H-infinity noise weight, so each key leaves the other out (:func:`for_controller`)."""
+    design = for_controller(design, controller)
     return DesignKey(vehicle, stage_of(scheme), controller, float(sf),
                      float(vehicle.mechatronic.actuator_response_time), float(fs_hz), design,
                      semi_active_design_of(scheme, design.semi_active_design))

@@ -29,7 +29,6 @@ finished case is stored under ``<out>/cases`` so an interrupted run resumes.
 
 from __future__ import annotations
 
-import dataclasses
 
 import time
 from dataclasses import asdict, dataclass
@@ -209,19 +208,15 @@ def _cases(cfg: ValidationConfig, vehicle: Vehicle,
     """The validation's cases: 3-D runs (speed sweep, controller off, robustness), then the
     9-DOF runs (beam model at every speed, the FE-matched one at the design speed)."""
     design = setup.design()
-    # a run's record depends on the LQG filter's noise only with an LQG controller, on the
-    # H-inf noise weight only with an H-inf one: the others share one case setting
-    without_lqg = dataclasses.replace(setup, lqg_measurement_noise=None)
-    neither = dataclasses.replace(without_lqg, hinf_noise_factor=HINF_NOISE_FACTOR)
-    only_lqg = dataclasses.replace(setup, hinf_noise_factor=HINF_NOISE_FACTOR)
 
     def case(kind: str, scheme: str, controller: str | None, sf: float | None,
              speed: float, variant: Variant | None = None, **options: Any) -> Case:
         controlled = controller in ("hinf", "lqg") and scheme != "passive"
         key = (work.design_key(vehicle, design, scheme, controller, sf, cfg.fs_hz)
                if controlled else None)
-        shared = (only_lqg if controller == "lqg" else
-                  without_lqg if controlled else neither)
+        # a run depends on a controller's noise setting only when it runs that controller
+        shared = work.for_controller(setup, controller if controlled or controller == "lqg"
+                                     else None)
         return Case(VALIDATION_TAG, kind, vehicle, scheme_of(scheme), shared, controller, sf,
                     speed, variant=variant, design=key, options=make_options(**options))
 

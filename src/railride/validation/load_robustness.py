@@ -341,11 +341,16 @@ def record_covers(record: dict[str, Any], change: float) -> bool:
     return bool(ranges) and all(r.covers(change) for r in ranges)
 
 
+SWEEP_FIELDS = ("scheme", "controller", "level_per_n", "lqg_measurement_noise",
+                "hinf_noise_factor")
+"""What identifies a record of a sweep: scheme, controller, W_act level and W_n factor
+(none for LQG) and LQG noise intensity (none for H-infinity)."""
+
+
 def sweep_key(record: dict[str, Any]) -> tuple:
-    """What identifies a record of a sweep: scheme, controller, W_act level and W_n factor
-    (none for LQG) and LQG noise intensity (none for H-infinity)."""
-    return (record["scheme"], record["controller"], record["level_per_n"],
-            record.get("lqg_measurement_noise"), record.get("hinf_noise_factor"))
+    """The :data:`SWEEP_FIELDS` of a record."""
+    return (*(record[k] for k in SWEEP_FIELDS[:3]),
+            *(record.get(k) for k in SWEEP_FIELDS[3:]))
 
 
 def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: list[str],
@@ -414,8 +419,7 @@ def load_robustness_sweep(vehicle: Vehicle, schemes: list[str], controllers: lis
                             hinf_noise_factor=HINF_NOISE_FACTOR if factor is None else factor
                             ).to_dict()
                     except RailrideError as exc:
-                        rec = {"scheme": key[0], "controller": key[1], "level_per_n": key[2],
-                               "lqg_measurement_noise": key[3], "hinf_noise_factor": key[4],
+                        rec = {**dict(zip(SWEEP_FIELDS, key)),
                                "error": str(exc).splitlines()[0], "ride": None,
                                "disk_margin": None, "ranges": {}}
                     rec["versions"] = package_versions()

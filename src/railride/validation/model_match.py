@@ -265,13 +265,6 @@ def mode_comparison(vehicle: Vehicle, scheme: str = "passive", partner: str = "f
                           int(fm.carbody.n_flexible_modes), float(f_max_hz))
 
 
-def compare_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
-                  speed_ms: float = 120 / 3.6, flexible: Any = True,
-                  f_max_hz: float = 30.0) -> list[ModePair]:
-    """The pairs of :func:`mode_comparison` (same parameters)."""
-    return mode_comparison(vehicle, scheme, partner, speed_ms, flexible, f_max_hz).pairs
-
-
 def vertical_plane(modes_3d: Sequence[Any]) -> list[Any]:
     """The 3-D modes a vertical-plane model can have.
 
@@ -285,7 +278,9 @@ def vertical_plane(modes_3d: Sequence[Any]) -> list[Any]:
     list
         Those whose lateral coordinates carry less than half of the kinetic energy.
     """
-    return [m for m in modes_3d if m.lateral_share < 0.5]
+    from ..fmbs.stability import LATERAL_SHARE_MIN
+
+    return [m for m in modes_3d if m.lateral_share < LATERAL_SHARE_MIN]
 
 
 def simplified_modes(vehicle: Vehicle, scheme: str = "passive", partner: str = "fe",
